@@ -19,11 +19,16 @@ including no flange contact / marginal / complete; "undecided" runs are counted 
 the alarm's classification (``detection.classify``), the MARGINAL or DERAILING alarms raised on
 nonderailment and irregularity-only runs, and for complete derailments the warning time from the
 first CLIMBING or DERAILING alarm to the wheel reaching its flange tip.
+
+The truth is then checked for convergence in the contact geometry table's step: every run is
+simulated again (truth only) at each of ``--truth-steps-mm`` (default half and twice the rig's
+0.1 mm), and the matrix is printed again over the runs whose truth is the same at every step.
 """
 
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import itertools
 import math
 import time
@@ -130,8 +135,15 @@ def main() -> None:
     parser.add_argument("--rest-s", type=float, default=0.25, help="rest before the trigger [s]")
     parser.add_argument("--seed", type=int, default=5, help="noise seed of the first run")
     parser.add_argument("--list-wrong", type=int, default=15, help="misclassified runs to list")
+    parser.add_argument(
+        "--params", default="scale_rig", help="parameter set: built-in name or YAML path"
+    )
+    parser.add_argument(
+        "--truth-steps-mm", type=float, nargs="*", default=[0.05, 0.2],
+        help="other geometry table steps [mm] the truth is checked at (none: skip the check)",
+    )  # fmt: skip
     args = parser.parse_args()
-    params = load_parameters("scale_rig")
+    params = load_parameters(args.params)
     matrix = {truth: dict.fromkeys(CLASSES, 0) for truth in CLASSES}
     ideal = {truth: dict.fromkeys(CLASSES, 0) for truth in CLASSES}
     undecided = 0
@@ -140,6 +152,7 @@ def main() -> None:
     warnings_s: list[float] = []
     missed_warnings: list[str] = []
     wrong: list[str] = []
+    verdicts: list[tuple[int, str, str]] = []  # (scenario index, truth, alarm), decided runs
     start = time.perf_counter()
     for index, (label, request) in enumerate(scenarios(args.quick)):
         seed = args.seed + index
@@ -164,6 +177,7 @@ def main() -> None:
         truth = TRUTH_CLASS[outcome.outcome]
         verdict = result.classification
         matrix[truth][verdict] += 1
+        verdicts.append((index, truth, verdict))
         rows = rig_run.rows
         ideal[truth][ideal_classification(rows["t_s"], rows["true_lateral_velocity_mps"])] += 1
         if truth != verdict:
@@ -179,7 +193,7 @@ def main() -> None:
                 missed_warnings.append(label)
     elapsed_s = time.perf_counter() - start
     total = sum(sum(row.values()) for row in matrix.values())
-    print(f"scale_rig, {total + undecided} runs in {elapsed_s:.0f} s ({undecided} undecided)")
+    print(f"{params.name}, {total + undecided} runs in {elapsed_s:.0f} s ({undecided} undecided)")
     print_matrix("alarm through the measurement chain", matrix)
     print_matrix("the same peak counter on the true lateral velocity", ideal)
     print(
@@ -201,6 +215,40 @@ def main() -> None:
     print(f"misclassified runs (first {args.list_wrong} of {len(wrong)}):")
     for line in wrong[: args.list_wrong]:
         print(f"    {line}")
+    if args.truth_steps_mm:
+        print_step_convergence(args.quick, params, verdicts, args.truth_steps_mm)
+
+
+def step_truths(quick: bool, params, step_m: float) -> list[str]:
+    """The truth class of every run of the study with the geometry table at ``step_m``."""
+    from wheelclimb_sim.rig_runs import scenario_for
+    from wheelclimb_sim.simulate import simulate
+
+    truths = []
+    for _, request in scenarios(quick):
+        scenario = dataclasses.replace(scenario_for(request, params), geometry_step_m=step_m)
+        outcome = simulate(scenario, params).outcome.outcome
+        truths.append(TRUTH_CLASS.get(outcome, outcome))
+    return truths
+
+
+def print_step_convergence(quick: bool, params, verdicts, steps_mm: list[float]) -> None:
+    """Truth counts at each table step, and the matrix over the runs whose truth holds at all."""
+    other = {step: step_truths(quick, params, step * 1e-3) for step in steps_mm}
+    counts = [("default", [truth for _, truth, _ in verdicts])]
+    counts += [(f"{step:g} mm", other[step]) for step in steps_mm]
+    print("truth against the contact geometry table step (nonderailment / marginal / complete):")
+    for name, truths in counts:
+        print(f"  {name:>9}: " + " / ".join(str(truths.count(c)) for c in CLASSES))
+    converged = {truth: dict.fromkeys(CLASSES, 0) for truth in CLASSES}
+    changed = 0
+    for index, truth, verdict in verdicts:
+        if all(truths[index] == truth for truths in other.values()):
+            converged[truth][verdict] += 1
+        else:
+            changed += 1
+    print(f"runs whose truth changes with the step: {changed} of {len(verdicts)}")
+    print_matrix("alarm on the runs whose truth holds at every step", converged)
 
 
 if __name__ == "__main__":

@@ -1,6 +1,7 @@
 """Figures of docs/validation.md: the dynamic model against the report's statements.
 
 Usage: python src/wheelclimb_sim/benchmarks/validate_dynamics.py [full|rig|map|ramp|yaw|all]
+[RIG_PARAMS] (RIG_PARAMS, a built-in name or YAML path, replaces scale_rig in rig and map).
 Prints one block per "Must show" item of issue 4 (numbers only; the comparison is in the docs).
 """
 
@@ -79,8 +80,8 @@ def rig_channels(run, params, chain_kwargs):
     return t, samples
 
 
-def rig() -> None:
-    params = load_parameters("scale_rig")
+def rig(params_name: str = "scale_rig") -> None:
+    params = load_parameters(params_name)
     for force, hold in ((40.0, 0.1), (60.0, 0.1), (75.0, 0.1), (60.0, 0.4)):
         test = process_b_test(params, force, hold)
         run = simulate(
@@ -116,8 +117,8 @@ def rig() -> None:
             )
 
 
-def outcome_map() -> None:
-    params = load_parameters("scale_rig")
+def outcome_map(params_name: str = "scale_rig") -> None:
+    params = load_parameters(params_name)
     forces = (20.0, 30.0, 40.0, 50.0, 60.0, 75.0, 90.0)
     holds = (0.05, 0.1, 0.2, 0.4)
     for angle in (-3.0, 0.0, 3.0):
@@ -187,9 +188,10 @@ def yaw_ramp() -> None:
 
 if __name__ == "__main__":
     which = sys.argv[1] if len(sys.argv) > 1 else "all"
+    rig_params = sys.argv[2] if len(sys.argv) > 2 else "scale_rig"
     jobs = (
-        ("full", full_scale), ("rig", rig), ("map", outcome_map), ("ramp", slow_ramp),
-        ("yaw", yaw_ramp),
+        ("full", full_scale), ("rig", lambda: rig(rig_params)),
+        ("map", lambda: outcome_map(rig_params)), ("ramp", slow_ramp), ("yaw", yaw_ramp),
     )  # fmt: skip
     for key, job in jobs:
         if which in (key, "all"):

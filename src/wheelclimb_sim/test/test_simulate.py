@@ -10,6 +10,7 @@ import math
 
 import numpy as np
 import pytest
+from wheelclimb_sim.contact_geometry import builtin_pair, default_step_m
 from wheelclimb_sim.excitation import misalignment_bump, process_b_test, ramp, step
 from wheelclimb_sim.parameters import load_parameters
 from wheelclimb_sim.simulate import Scenario, simulate, simulate_ensemble
@@ -254,8 +255,33 @@ def test_deterministic(non_derailing):
         ({"initial_lateral_m": 0.05}, "tread"),
         ({"forward_speed_mps": 500.0}, "forward speed"),
         ({"force": step(-3.0e5, target="truck")}, "actuator_max_force_n"),
+        ({"geometry_step_m": 0.0}, "geometry_step_m"),
+        ({"geometry_step_m": float("nan")}, "geometry_step_m"),
     ],
 )
 def test_bad_scenarios_raise(changes, message):
     with pytest.raises(ValueError, match=message):
         simulate(truck_step(NON_DERAILING_N, **changes), FULL)
+
+
+def test_geometry_step_is_a_numerical_setting_converged_on_the_treads():
+    # The default step is the pair's default table, bit for bit. On the treads (no flange
+    # contact: the rig's 20 N pulse stops short of the flange) the geometry is smooth and the
+    # table converged: half the step changes the motion by less than 1e-3 of its range. Near the
+    # flange's contact-point jump it does not converge (docs/validation.md, "Convergence in the
+    # table step").
+    default_step = default_step_m(builtin_pair(RIG.profile_pair))
+    test = process_b_test(RIG, 20.0, 0.1)
+    base = Scenario(
+        force=test.force, duration_s=0.6, initial_lateral_m=test.initial_lateral_offset_m
+    )
+    default = simulate(base, RIG)
+    explicit = simulate(dataclasses.replace(base, geometry_step_m=default_step), RIG)
+    np.testing.assert_array_equal(explicit.state, default.state)
+    assert default.outcome.outcome == "no_flange_contact"
+    finer = simulate(dataclasses.replace(base, geometry_step_m=0.5 * default_step), RIG)
+    y, y_fine = default.lateral_displacement_m, finer.lateral_displacement_m
+    assert not np.array_equal(y, y_fine)
+    np.testing.assert_allclose(y_fine, y, atol=1e-3 * np.ptp(y))
+    with pytest.raises(ValueError, match="geometry_step_m"):
+        simulate_ensemble([base, dataclasses.replace(base, geometry_step_m=1e-4)], RIG)

@@ -85,6 +85,9 @@ class Scenario:
       its actuator lag and its target, "truck" or "wheelset"). Negative pushes to the right.
     - ``track``: lateral alignment met at the forward speed (default straight).
     - ``initial_lateral_m``: wheelset (and truck) y at t = 0; None: the parameter set's offset.
+    - ``geometry_step_m``: grid step of the contact geometry table; None: the pair's default
+      (``contact_geometry.default_step_m``, WHSET's ~0.5 mm at full scale). A numerical setting
+      like ``rtol``: runs near the flange's contact-point jump depend on it (docs/validation.md).
     """
 
     force: ForceProgram
@@ -100,6 +103,7 @@ class Scenario:
     gyroscopic: bool = True
     rtol: float = DEFAULT_RTOL
     sample_rate_hz: float = DEFAULT_SAMPLE_RATE_HZ
+    geometry_step_m: float | None = None
 
     def __post_init__(self) -> None:
         if self.process not in ("B", "C"):
@@ -124,6 +128,9 @@ class Scenario:
             raise ValueError("angle_of_attack_rad outside the small-angle model (|psi| <= 10 deg)")
         if not 10.0 <= self.sample_rate_hz <= 1e5:
             raise ValueError(f"sample_rate_hz must be in [10, 1e5], got {self.sample_rate_hz}")
+        step = self.geometry_step_m
+        if step is not None and not (math.isfinite(step) and 1e-6 <= step <= 5e-3):
+            raise ValueError(f"geometry_step_m must be None or in [1e-6, 5e-3] m, got {step}")
 
     @property
     def yaw_rad(self) -> float:
@@ -268,10 +275,15 @@ def _max_angle_end_m(geometry: ContactGeometry, side: int) -> float:
 
 
 @functools.lru_cache(maxsize=8)
-def _model(params: ParameterSet) -> _Model:
-    # The pair's default table (contact_geometry.default_step_m: WHSET's ~0.5 mm at full scale,
-    # the same relative resolution on the 1/5 rig), the one the rig's samples are taken with.
-    geometry = builtin_geometry(params.profile_pair)
+def _model(params: ParameterSet, geometry_step_m: float | None = None) -> _Model:
+    # By default the pair's default table (contact_geometry.default_step_m: WHSET's ~0.5 mm at
+    # full scale, the same relative resolution on the 1/5 rig), the one the rig's samples are
+    # taken with.
+    geometry = (
+        builtin_geometry(params.profile_pair)  # one cache entry with rig_samples' table
+        if geometry_step_m is None
+        else builtin_geometry(params.profile_pair, geometry_step_m)
+    )
     columns = np.array([FIELD_INDEX[name] for name in eom.GEOMETRY_FIELDS], dtype=np.int64)
     start, step, values, slopes = geometry.kernel_data()
     static = (
@@ -465,7 +477,7 @@ def _run_model(args, x0, t_end, rtol, atol, sample_dt):
 def simulate(scenario: Scenario, params: ParameterSet) -> RunResult:
     """Run one scenario; see the module docstring. ValueError on bad input or solver failure."""
     start = time.perf_counter()
-    model = _model(params)
+    model = _model(params, scenario.geometry_step_m)
     args = _run_args(scenario, params, model)
     x0, atol, sample_dt, _ = _settings(scenario, params, model, args)
     raw = _run_model(args, x0, scenario.duration_s, scenario.rtol, atol, sample_dt)
@@ -532,7 +544,9 @@ def simulate_ensemble(scenarios: list[Scenario], params: ParameterSet) -> list[R
     if not scenarios:
         raise ValueError("simulate_ensemble needs at least one scenario")
     start = time.perf_counter()
-    model = _model(params)
+    if len({s.geometry_step_m for s in scenarios}) > 1:
+        raise ValueError("an ensemble shares one geometry_step_m")
+    model = _model(params, scenarios[0].geometry_step_m)
     run_args = [_run_args(s, params, model) for s in scenarios]
     settings = [_settings(s, params, model, a) for s, a in zip(scenarios, run_args, strict=True)]
     for s in scenarios:
