@@ -74,9 +74,10 @@ def full_scale() -> None:
 def rig_channels(run, params, chain_kwargs):
     lateral = run.lateral_force_n[:, 1]
     vertical = run.vertical_force_n[:, 1]
-    accel = run.lateral_acceleration_mps2
-    chain = chain_from_parameters(params, 3, **chain_kwargs)
-    t, samples = chain.push(run.time_s, np.column_stack([lateral, vertical, accel]))
+    # The accelerometer channel is fed the velocity (measurement_chain: integrated channel).
+    velocity = run.state[:, 1]
+    chain = chain_from_parameters(params, 3, **chain_kwargs, integrated_channels=(2,))
+    t, samples = chain.push(run.time_s, np.column_stack([lateral, vertical, velocity]))
     return t, samples
 
 

@@ -101,7 +101,7 @@ def test_chunked_stream_equals_whole_run_with_noise() -> None:
     rng = np.random.default_rng(0)
     t = np.arange(0.0, 0.3, FINE_STEP_S)
     x = np.column_stack([np.sin(40 * t), rng.normal(size=t.size)])
-    kwargs = dict(noise_std=[0.05, 0.2], bias=[0.01, -1.0], seed=42)
+    kwargs = dict(noise_std=[0.05, 0.2], bias=[0.01, -1.0], seed=42, integrated_channels=(1,))
     whole_t, whole = MeasurementChain(100.0, 3, 400.0, 2, **kwargs).push(t, x)
     chain = MeasurementChain(100.0, 3, 400.0, 2, **kwargs)
     pieces = []
@@ -142,6 +142,8 @@ def test_parameters_choose_the_chain() -> None:
         (lambda: MeasurementChain(-1.0, 3, 400.0, 1), "cut-off"),
         (lambda: MeasurementChain(100.0, 3, 400.0, 1, noise_std=-1.0), "noise_std"),
         (lambda: MeasurementChain(100.0, 3, 400.0, 1, bias=math.nan), "bias"),
+        (lambda: MeasurementChain(100.0, 3, 400.0, 2, integrated_channels=(2,)), "integrated"),
+        (lambda: MeasurementChain(100.0, 3, 400.0, 2, integrated_channels=(True,)), "integrated"),
     ],
 )
 def test_bad_configuration_is_rejected(make, message: str) -> None:
@@ -156,3 +158,32 @@ def test_bad_input_is_rejected() -> None:
     chain.push(np.array([0.0, 0.001]), np.zeros((2, 1)))
     with pytest.raises(ValueError, match="increase"):
         chain.push(np.array([0.001, 0.002]), np.zeros((2, 1)))
+
+
+def test_integrated_channel_measures_the_derivative() -> None:
+    # s H(s) on v equals H(s) on dv/dt. A signal at rest before t = 0: a = sin(w t) (20 Hz, well
+    # inside the pass band), v = (1 - cos(w t)) / w. Both channels start at rest, so they agree
+    # to the discretisation error of interpolating the inputs linearly at 8 kHz (< 1e-3 of 1).
+    w = 2 * np.pi * 20.0
+    t = np.arange(0.0, 0.3, FINE_STEP_S)
+    x = np.column_stack([np.sin(w * t), (1.0 - np.cos(w * t)) / w])
+    _, y = MeasurementChain(100.0, 3, 400.0, 2, integrated_channels=(1,)).push(t, x)
+    np.testing.assert_allclose(y[:, 1], y[:, 0], atol=1e-3)
+
+
+def test_integrated_channel_keeps_the_impulse_of_a_sub_sample_impact() -> None:
+    # A velocity drop of 50 mm/s in 0.1 ms (a rigid flange impact) between input points 0.5 ms
+    # apart. Fed the velocity, the accelerometer channel's output integrates to the drop within
+    # 0.1 % (the filter's DC gain is 1; output sampled at 4 kHz, 40 times its cut-off); fed point
+    # samples of the acceleration (the one sample that hits the spike, interpolated linearly over
+    # +-0.5 ms), the plain channel integrates to the spike's height times 0.5 ms: five times it.
+    drop_mps, width_s, impact_s = 0.05, 1e-4, 0.1
+    t = np.arange(0.0, 0.4, 5e-4)
+    velocity = -drop_mps * np.clip((t - impact_s) / width_s, 0.0, 1.0)
+    acceleration = np.where(np.abs(t - impact_s - 0.5 * width_s) <= 0.5 * width_s, 1.0, 0.0)
+    acceleration *= -drop_mps / width_s
+    chain = MeasurementChain(100.0, 3, 4000.0, 2, oversampling=2, integrated_channels=(1,))
+    _, y = chain.push(t, np.column_stack([acceleration, velocity]))
+    dt = 1.0 / 4000.0
+    assert float(np.sum(y[:, 1]) * dt) == pytest.approx(-drop_mps, rel=1e-3)
+    assert float(np.sum(y[:, 0]) * dt) == pytest.approx(-5.0 * drop_mps, rel=1e-3)

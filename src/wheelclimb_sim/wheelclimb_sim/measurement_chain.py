@@ -11,7 +11,15 @@ signals linear between the points of an internal grid (first-order-hold discreti
 ``scipy.signal.cont2discrete(method="foh")``) at ``oversampling x sample_rate``; the continuous
 inputs are interpolated linearly onto that grid, and every ``oversampling``-th filter output is a
 sample. The filter starts at rest at the first input value (a steady signal, e.g. the 22 N wheel
-load, passes unchanged). Noise (white, seeded) and bias are added to the samples, as the
+load, passes unchanged).
+
+An *integrated* channel is fed the integral of the quantity it measures (the accelerometer: the
+wheelset's lateral velocity) and filtered by ``s H(s)``: for any signal that is ``H(s)`` applied
+to the derivative, but it keeps the impulse of a change faster than the input points. A rigid
+flange impact is such a change (a ~20 g spike well under 0.5 ms): point samples of its
+acceleration, linearly interpolated, give its velocity change wrong by a factor of ~2 (56 mm/s
+on a 53 mm/s impact of the rig, docs/validation.md), while the velocity itself is continuous and
+interpolates well. Noise (white, seeded) and bias are added to the samples, as the
 digitiser sees them. Streaming: :meth:`MeasurementChain.push` takes consecutive chunks and carries
 the filter state ``zi`` (the ``scipy.signal.lfilter`` pattern), so chunked and whole-run outputs
 are identical.
@@ -70,7 +78,8 @@ class MeasurementChain:
 
     ``noise_std`` and ``bias`` are per channel (length ``n_channels``, or scalars); noise is drawn
     from ``numpy.random.default_rng(seed)`` only when some ``noise_std > 0``. Samples fall at
-    ``t_start + k / sample_rate_hz``.
+    ``t_start + k / sample_rate_hz``. ``integrated_channels``: indices of the channels whose
+    input is the integral of what they measure (module docstring).
     """
 
     def __init__(
@@ -84,6 +93,7 @@ class MeasurementChain:
         noise_std: np.ndarray | float = 0.0,
         bias: np.ndarray | float = 0.0,
         seed: int | None = None,
+        integrated_channels: tuple[int, ...] = (),
     ) -> None:
         if not (math.isfinite(sample_rate_hz) and sample_rate_hz > 2.0 * cutoff_hz > 0.0):
             raise ValueError(
@@ -98,9 +108,22 @@ class MeasurementChain:
         self.oversampling = oversampling
         self.n_channels = n_channels
         self.internal_step_s = 1.0 / (self.sample_rate_hz * oversampling)
-        b, a, _ = signal.cont2discrete((self.analog.b, self.analog.a), self.internal_step_s, "foh")
-        self._b = np.ravel(b)
-        self._a = np.ravel(a)
+        integrated = tuple(sorted(set(integrated_channels)))
+        if any(isinstance(c, bool) or not isinstance(c, int) for c in integrated) or not all(
+            0 <= c < n_channels for c in integrated
+        ):
+            raise ValueError(
+                f"integrated_channels must be channel indices below {n_channels}, "
+                f"got {integrated_channels!r}"
+            )
+        self.integrated_channels = integrated
+        self._plain = np.array([c for c in range(n_channels) if c not in integrated], dtype=int)
+        self._integrated = np.array(integrated, dtype=int)
+        # One discrete filter per kind of channel: H(s), and s H(s) for integrated inputs.
+        self._filters = []
+        for numerator in (self.analog.b, np.polymul(self.analog.b, [1.0, 0.0])):
+            b, a, _ = signal.cont2discrete((numerator, self.analog.a), self.internal_step_s, "foh")
+            self._filters.append((np.ravel(b), np.ravel(a)))
         self.noise_std = self._per_channel("noise_std", noise_std)
         self.bias = self._per_channel("bias", bias)
         if np.any(self.noise_std < 0.0):
@@ -111,6 +134,11 @@ class MeasurementChain:
         self._next_index = 0  # next internal grid index to filter
         self._last_t = -math.inf
         self._last_values = np.zeros(n_channels)
+
+    @property
+    def _groups(self) -> tuple[np.ndarray, np.ndarray]:
+        """Channel indices of each filter in ``_filters``: plain, integrated."""
+        return self._plain, self._integrated
 
     def _per_channel(self, name: str, value: np.ndarray | float) -> np.ndarray:
         array = np.broadcast_to(np.asarray(value, dtype=float), (self.n_channels,)).copy()
@@ -131,7 +159,10 @@ class MeasurementChain:
             raise ValueError("measurement chain: input times must increase strictly")
         if self._zi is None:
             self._t0 = float(t[0])
-            self._zi = np.outer(signal.lfilter_zi(self._b, self._a), x[0])
+            self._zi = [
+                np.outer(signal.lfilter_zi(b, a), x[0, columns])
+                for (b, a), columns in zip(self._filters, self._groups, strict=True)
+            ]
         else:
             t = np.concatenate(([self._last_t], t))
             x = np.vstack((self._last_values, x))
@@ -142,7 +173,11 @@ class MeasurementChain:
             return np.empty(0), np.empty((0, self.n_channels))
         grid = self._t0 + indices * self.internal_step_s
         inputs = np.column_stack([np.interp(grid, t, x[:, c]) for c in range(self.n_channels)])
-        filtered, self._zi = signal.lfilter(self._b, self._a, inputs, axis=0, zi=self._zi)
+        filtered = np.empty_like(inputs)
+        for k, ((b, a), columns) in enumerate(zip(self._filters, self._groups, strict=True)):
+            filtered[:, columns], self._zi[k] = signal.lfilter(
+                b, a, inputs[:, columns], axis=0, zi=self._zi[k]
+            )
         self._next_index = last_index + 1
         keep = indices % self.oversampling == 0
         samples = filtered[keep] + self.bias
@@ -160,6 +195,7 @@ def chain_from_parameters(
     seed: int | None = None,
     cutoff_hz: float | None = None,
     sample_rate_hz: float | None = None,
+    integrated_channels: tuple[int, ...] = (),
 ) -> MeasurementChain:
     """The chain of a parameter set (cut-off, order, rate), optionally overridden
     (``**PHASE_ONE`` gives the 25 Hz / 200 Hz chain)."""
@@ -171,4 +207,5 @@ def chain_from_parameters(
         noise_std=noise_std,
         bias=bias,
         seed=seed,
+        integrated_channels=integrated_channels,
     )

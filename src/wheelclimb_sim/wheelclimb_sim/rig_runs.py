@@ -20,6 +20,7 @@ from wheelclimb_sim import excitation
 from wheelclimb_sim.measurement_chain import PHASE_ONE, MeasurementChain, chain_from_parameters
 from wheelclimb_sim.parameters import ParameterSet
 from wheelclimb_sim.rig_samples import (
+    INTEGRATED_CHANNELS,
     N_MEASURED,
     RigSampler,
     channel_noise,
@@ -162,6 +163,7 @@ def run(
         **(PHASE_ONE if phase_one else {}),
         **(channel_noise(params) if noise else {}),
         seed=seed,
+        integrated_channels=INTEGRATED_CHANNELS,
     )
     geometry = rig_geometry(result, params)
     sampler = RigSampler(params, geometry, side, speed_mps=scenario.forward_speed_mps, chain=chain)

@@ -40,8 +40,10 @@ WHEEL_NONE, WHEEL_LEFT, WHEEL_RIGHT = 0, 1, 2  # WheelRailForces.WHEEL_*
 SIDES = ("left", "right")
 
 # Truth inputs (names of equations_of_motion.STATE_NAMES / OUTPUT_NAMES) and the chain channels.
+# The accelerometer's channel is fed the lateral velocity and differentiated inside the chain
+# (measurement_chain: an integrated channel keeps the impulse of a flange impact).
 _MEASURED = (
-    ("lateral_accel_mps2", "lateral_acceleration_mps2"),
+    ("lateral_accel_mps2", "lateral_velocity_mps"),
     ("yaw_rad", "yaw_rad"),
     ("yaw_rate_radps", "yaw_rate_radps"),
     ("left_lateral_n", "lateral_force_left_n"),
@@ -70,6 +72,7 @@ _TRUTH = (
 )
 TRUTH_INPUTS = tuple(sorted({name for _, name in _MEASURED + _TRUTH}))
 N_MEASURED = len(_MEASURED)
+INTEGRATED_CHANNELS = (0,)  # the accelerometer's, fed with velocity
 
 # The CSV columns, in order (recording.write_csv).
 COLUMNS = (
@@ -174,10 +177,17 @@ class RigSampler:
         self.speed_mps = params.forward_speed_mps if speed_mps is None else float(speed_mps)
         if chain is None:
             chain = chain_from_parameters(
-                params, N_MEASURED, **(channel_noise(params) if noise else {}), seed=seed
+                params,
+                N_MEASURED,
+                **(channel_noise(params) if noise else {}),
+                seed=seed,
+                integrated_channels=INTEGRATED_CHANNELS,
             )
-        if chain.n_channels != N_MEASURED:
-            raise ValueError(f"the chain must have {N_MEASURED} channels")
+        if chain.n_channels != N_MEASURED or chain.integrated_channels != INTEGRATED_CHANNELS:
+            raise ValueError(
+                f"the chain must have {N_MEASURED} channels, channels {INTEGRATED_CHANNELS} "
+                "integrated"
+            )
         self.chain = chain
         self._fine_t = np.empty(0)
         self._fine_truth = np.empty((0, len(_TRUTH)))
