@@ -21,8 +21,9 @@ nonderailment and irregularity-only runs, and for complete derailments the warni
 first CLIMBING or DERAILING alarm to the wheel reaching its flange tip.
 
 The truth is then checked for convergence in the contact geometry table's step: every run is
-simulated again (truth only) at each of ``--truth-steps-mm`` (default half and twice the rig's
-0.1 mm), and the matrix is printed again over the runs whose truth is the same at every step.
+simulated again (truth only) at each of ``--truth-step-factors`` times the pair's default step
+(default half and twice it: 0.05 and 0.2 mm on the rig), and the matrix is printed again over
+the runs whose truth is the same at every step.
 """
 
 from __future__ import annotations
@@ -139,11 +140,13 @@ def main() -> None:
         "--params", default="scale_rig", help="parameter set: built-in name or YAML path"
     )
     parser.add_argument(
-        "--truth-steps-mm", type=float, nargs="*", default=[0.05, 0.2],
-        help="other geometry table steps [mm] the truth is checked at (none: skip the check)",
+        "--truth-step-factors", type=float, nargs="*", default=[0.5, 2.0],
+        help="geometry table steps, as factors of the default, the truth is checked at "
+        "(none: skip the check)",
     )  # fmt: skip
     args = parser.parse_args()
     params = load_parameters(args.params)
+    truth_steps_m = checked_steps_m(args.quick, params, args.truth_step_factors)
     matrix = {truth: dict.fromkeys(CLASSES, 0) for truth in CLASSES}
     ideal = {truth: dict.fromkeys(CLASSES, 0) for truth in CLASSES}
     undecided = 0
@@ -215,8 +218,21 @@ def main() -> None:
     print(f"misclassified runs (first {args.list_wrong} of {len(wrong)}):")
     for line in wrong[: args.list_wrong]:
         print(f"    {line}")
-    if args.truth_steps_mm:
-        print_step_convergence(args.quick, params, verdicts, args.truth_steps_mm)
+    if truth_steps_m:
+        print_step_convergence(args.quick, params, verdicts, truth_steps_m)
+
+
+def checked_steps_m(quick: bool, params, factors: list[float]) -> list[float]:
+    """The table steps of ``factors`` x the default, checked before the study (ValueError)."""
+    from wheelclimb_sim.rig_runs import scenario_for
+    from wheelclimb_sim.simulate import geometry_step_m
+
+    _, request = next(iter(scenarios(quick)))
+    scenario = scenario_for(request, params)
+    steps = [factor * geometry_step_m(scenario, params) for factor in factors]
+    for step in steps:
+        dataclasses.replace(scenario, geometry_step_m=step)  # Scenario checks the step
+    return steps
 
 
 def step_truths(quick: bool, params, step_m: float) -> list[str]:
@@ -232,11 +248,11 @@ def step_truths(quick: bool, params, step_m: float) -> list[str]:
     return truths
 
 
-def print_step_convergence(quick: bool, params, verdicts, steps_mm: list[float]) -> None:
+def print_step_convergence(quick: bool, params, verdicts, steps_m: list[float]) -> None:
     """Truth counts at each table step, and the matrix over the runs whose truth holds at all."""
-    other = {step: step_truths(quick, params, step * 1e-3) for step in steps_mm}
+    other = {step: step_truths(quick, params, step) for step in steps_m}
     counts = [("default", [truth for _, truth, _ in verdicts])]
-    counts += [(f"{step:g} mm", other[step]) for step in steps_mm]
+    counts += [(f"{step * 1e3:g} mm", other[step]) for step in steps_m]
     print("truth against the contact geometry table step (nonderailment / marginal / complete):")
     for name, truths in counts:
         print(f"  {name:>9}: " + " / ".join(str(truths.count(c)) for c in CLASSES))

@@ -144,6 +144,7 @@ def test_parameters_choose_the_chain() -> None:
         (lambda: MeasurementChain(100.0, 3, 400.0, 1, bias=math.nan), "bias"),
         (lambda: MeasurementChain(100.0, 3, 400.0, 2, integrated_channels=(2,)), "integrated"),
         (lambda: MeasurementChain(100.0, 3, 400.0, 2, integrated_channels=(True,)), "integrated"),
+        (lambda: MeasurementChain(100.0, 3, 400.0, 2, integrated_channels=1), "integrated"),
     ],
 )
 def test_bad_configuration_is_rejected(make, message: str) -> None:
@@ -187,3 +188,28 @@ def test_integrated_channel_keeps_the_impulse_of_a_sub_sample_impact() -> None:
     dt = 1.0 / 4000.0
     assert float(np.sum(y[:, 1]) * dt) == pytest.approx(-drop_mps, rel=1e-3)
     assert float(np.sum(y[:, 0]) * dt) == pytest.approx(-5.0 * drop_mps, rel=1e-3)
+
+
+@pytest.mark.parametrize("velocity_mps", [0.05, -3.0])
+def test_integrated_channel_reads_zero_for_a_steady_velocity(velocity_mps: float) -> None:
+    # A wheelset rolling at a constant lateral velocity has no acceleration, whatever the
+    # velocity: the filter starts at rest at the first input (lfilter_zi of s H(s), gain 0).
+    t = np.arange(0.0, 0.2, FINE_STEP_S)
+    chain = MeasurementChain(100.0, 3, 400.0, 1, integrated_channels=np.array([0]))
+    _, y = chain.push(t, np.full((t.size, 1), velocity_mps))
+    np.testing.assert_allclose(y, 0.0, atol=1e-9)
+
+
+def test_integrated_channel_gives_the_step_response_of_a_velocity_ramp() -> None:
+    # From a steady 0.1 m/s the velocity ramps at 2 m/s^2 from t = 0.05 s: the acceleration is
+    # a 2 m/s^2 step, so the channel reads 2 m/s^2 times the analog step response of H(s)
+    # (scipy.signal.step of the prototype), exact for an input linear between points (FOH).
+    t = np.arange(0.0, 0.2, FINE_STEP_S)
+    velocity = 0.1 + 2.0 * np.clip(t - 0.05, 0.0, None)
+    chain = MeasurementChain(100.0, 3, 400.0, 1, integrated_channels=(0,))
+    ts, y = chain.push(t, velocity[:, None])
+    after = ts > 0.05
+    since = np.concatenate(([0.0], ts[after] - 0.05))  # signal.step starts at rest at T[0]
+    _, response = signal.step((chain.analog.b, chain.analog.a), T=since)
+    np.testing.assert_allclose(y[after, 0], 2.0 * response[1:], atol=1e-9)
+    np.testing.assert_allclose(y[~after, 0], 0.0, atol=1e-12)

@@ -118,3 +118,23 @@ def test_bad_inputs_are_rejected() -> None:
         rs.sample_run(PARAMS, GEOMETRY, "right", t, truth)
     with pytest.raises(ValueError, match="finite"):
         rs.sample_run(PARAMS, GEOMETRY, "right", t, _truth(t, track_lateral_m=np.nan))
+
+
+def test_accelerometer_column_measures_the_acceleration() -> None:
+    # The accelerometer channel is fed the truth velocity and differentiated in the chain: for
+    # v = (1 - cos w t) / w (a = sin w t, 20 Hz) its column equals the chain's filter on a
+    # itself, within the 1e-3 of interpolating the inputs at 2 kHz; not the velocity, not jerk.
+    from wheelclimb_sim.measurement_chain import chain_from_parameters
+
+    w = 2 * np.pi * 20.0
+    t = np.arange(0.0, 0.3, FINE_S)
+    accel, velocity = np.sin(w * t), (1.0 - np.cos(w * t)) / w
+    rows = rs.sample_run(
+        PARAMS, GEOMETRY, "right", t,
+        _truth(t, lateral_velocity_mps=velocity, lateral_acceleration_mps2=accel),
+    )  # fmt: skip
+    _, expected = chain_from_parameters(PARAMS, 1).push(t, accel[:, None])
+    np.testing.assert_allclose(rows["lateral_accel_mps2"], expected[:, 0], atol=1e-3)
+    assert (
+        np.max(np.abs(rows["lateral_accel_mps2"])) > 0.9
+    )  # the 20 Hz sine passes the 100 Hz filter

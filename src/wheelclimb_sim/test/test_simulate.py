@@ -284,4 +284,14 @@ def test_geometry_step_is_a_numerical_setting_converged_on_the_treads():
     assert not np.array_equal(y, y_fine)
     np.testing.assert_allclose(y_fine, y, atol=1e-3 * np.ptp(y))
     with pytest.raises(ValueError, match="geometry_step_m"):
-        simulate_ensemble([base, dataclasses.replace(base, geometry_step_m=1e-4)], RIG)
+        simulate_ensemble([base, dataclasses.replace(base, geometry_step_m=2e-4)], RIG)
+    # The default given explicitly is the same table; an ensemble at another step is the single
+    # runs at that step, bit for bit.
+    together = simulate_ensemble(
+        [base, dataclasses.replace(base, geometry_step_m=default_step)], RIG
+    )
+    np.testing.assert_array_equal(together[1].state, default.state)
+    coarse = dataclasses.replace(base, geometry_step_m=2.0 * default_step)
+    np.testing.assert_array_equal(
+        simulate_ensemble([coarse], RIG)[0].state, simulate(coarse, RIG).state
+    )

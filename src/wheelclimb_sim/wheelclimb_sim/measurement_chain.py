@@ -16,10 +16,15 @@ load, passes unchanged).
 An *integrated* channel is fed the integral of the quantity it measures (the accelerometer: the
 wheelset's lateral velocity) and filtered by ``s H(s)``: for any signal that is ``H(s)`` applied
 to the derivative, but it keeps the impulse of a change faster than the input points. A rigid
-flange impact is such a change (a ~20 g spike well under 0.5 ms): point samples of its
-acceleration, linearly interpolated, give its velocity change wrong by a factor of ~2 (56 mm/s
-on a 53 mm/s impact of the rig, docs/validation.md), while the velocity itself is continuous and
-interpolates well. Noise (white, seeded) and bias are added to the samples, as the
+flange impact is such a change (a ~20 g spike well under 0.5 ms). Point samples of its
+acceleration, linearly interpolated, got its velocity change wrong: by up to 86 mm/s over the
+540 runs of ``validate_alarm.py``, and +51 mm/s for a true -5 mm/s after a 53 mm/s impact. The
+velocity itself is continuous and interpolates well; the difference left is at most 8.7 mm/s,
+and it is the 400 Hz summation, not the chain. Such a channel starts at rest at its first input
+value too: its quantity is taken as 0 before the first point. The accelerometer of a run that
+starts with a steady acceleration (a yawed wheelset's creep force) reads 0 at the first sample
+and settles within the filter's rise time (~5-8 ms at 100 Hz), as a sensor switched on at rest
+would. Noise (white, seeded) and bias are added to the samples, as the
 digitiser sees them. Streaming: :meth:`MeasurementChain.push` takes consecutive chunks and carries
 the filter state ``zi`` (the ``scipy.signal.lfilter`` pattern), so chunked and whole-run outputs
 are identical.
@@ -28,6 +33,7 @@ are identical.
 from __future__ import annotations
 
 import math
+import operator
 from dataclasses import dataclass
 
 import numpy as np
@@ -73,6 +79,20 @@ def analog_bessel(cutoff_hz: float, order: int) -> AnalogBessel:
     return AnalogBessel(cutoff_hz, order, np.atleast_1d(b), np.atleast_1d(a))
 
 
+def _channel_indices(channels: object, n_channels: int) -> tuple[int, ...]:
+    """Sorted distinct channel indices, ValueError unless each is an integer below n_channels."""
+    why = f"integrated_channels must be a sequence of channel indices below {n_channels}"
+    try:
+        if any(isinstance(c, bool | np.bool_) for c in channels):
+            raise TypeError
+        indices = {operator.index(c) for c in channels}
+    except TypeError:
+        raise ValueError(f"{why}, got {channels!r}") from None
+    if not all(0 <= c < n_channels for c in indices):
+        raise ValueError(f"{why}, got {channels!r}")
+    return tuple(sorted(indices))
+
+
 class MeasurementChain:
     """Low-pass + sampling + noise/bias for ``n_channels`` signals, streaming.
 
@@ -108,14 +128,7 @@ class MeasurementChain:
         self.oversampling = oversampling
         self.n_channels = n_channels
         self.internal_step_s = 1.0 / (self.sample_rate_hz * oversampling)
-        integrated = tuple(sorted(set(integrated_channels)))
-        if any(isinstance(c, bool) or not isinstance(c, int) for c in integrated) or not all(
-            0 <= c < n_channels for c in integrated
-        ):
-            raise ValueError(
-                f"integrated_channels must be channel indices below {n_channels}, "
-                f"got {integrated_channels!r}"
-            )
+        integrated = _channel_indices(integrated_channels, n_channels)
         self.integrated_channels = integrated
         self._plain = np.array([c for c in range(n_channels) if c not in integrated], dtype=int)
         self._integrated = np.array(integrated, dtype=int)

@@ -43,6 +43,7 @@ from wheelclimb_sim.contact_geometry import (
     FIELD_INDEX,
     ContactGeometry,
     builtin_geometry,
+    default_step_m,
 )
 from wheelclimb_sim.creep_tables import default_creep_table
 from wheelclimb_sim.excitation import ForceProgram, TrackAlignment, stack_programs, straight_track
@@ -57,6 +58,7 @@ from wheelclimb_sim.integrator import (
 )
 from wheelclimb_sim.outcomes import N_EVENTS, TERMINAL_EVENTS, Outcome, classify
 from wheelclimb_sim.parameters import ParameterSet
+from wheelclimb_sim.profiles import builtin_pair
 
 Process = Literal["B", "C"]
 AxleSpeed = Literal["free", "fixed"]
@@ -274,14 +276,24 @@ def _max_angle_end_m(geometry: ContactGeometry, side: int) -> float:
     return float(ys[peak + below[0]])
 
 
+def geometry_step_m(scenario: Scenario, params: ParameterSet) -> float:
+    """The contact geometry table step a scenario runs with (its own, or the pair's default)."""
+    if scenario.geometry_step_m is not None:
+        return scenario.geometry_step_m
+    return default_step_m(builtin_pair(params.profile_pair))
+
+
 @functools.lru_cache(maxsize=8)
 def _model(params: ParameterSet, geometry_step_m: float | None = None) -> _Model:
     # By default the pair's default table (contact_geometry.default_step_m: WHSET's ~0.5 mm at
     # full scale, the same relative resolution on the 1/5 rig), the one the rig's samples are
     # taken with.
+    default = geometry_step_m is None or geometry_step_m == default_step_m(
+        builtin_pair(params.profile_pair)
+    )
     geometry = (
         builtin_geometry(params.profile_pair)  # one cache entry with rig_samples' table
-        if geometry_step_m is None
+        if default
         else builtin_geometry(params.profile_pair, geometry_step_m)
     )
     columns = np.array([FIELD_INDEX[name] for name in eom.GEOMETRY_FIELDS], dtype=np.int64)
@@ -544,8 +556,9 @@ def simulate_ensemble(scenarios: list[Scenario], params: ParameterSet) -> list[R
     if not scenarios:
         raise ValueError("simulate_ensemble needs at least one scenario")
     start = time.perf_counter()
-    if len({s.geometry_step_m for s in scenarios}) > 1:
-        raise ValueError("an ensemble shares one geometry_step_m")
+    steps = {geometry_step_m(s, params) for s in scenarios}
+    if len(steps) > 1:
+        raise ValueError(f"an ensemble shares one geometry_step_m, got {sorted(steps)}")
     model = _model(params, scenarios[0].geometry_step_m)
     run_args = [_run_args(s, params, model) for s in scenarios]
     settings = [_settings(s, params, model, a) for s, a in zip(scenarios, run_args, strict=True)]
