@@ -7,6 +7,11 @@ actuator) chosen to give a nonderailment, a marginal and a complete derailment. 
 prints the alarm states as they arrive, beside the simulator's truth at that moment, then the
 run's truth outcome, the alarm's verdict and the pulse scores. Every number printed is one a node
 published; nothing is made up. Exits 0 when the series is done, 1 when a node failed.
+
+Before the series, short unforced "wiring" runs are repeated until both consumers have had the
+rig's samples. This node seeing their subscriptions does not mean the rig's publishers have
+matched them (DDS discovers per pair of participants). Without the check, the first run went
+unheard in 3 of 4 demos on a warm model cache.
 """
 
 from __future__ import annotations
@@ -23,6 +28,7 @@ os.environ.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
 
 import rclpy
 from ament_index_python.packages import get_package_prefix
+from diagnostic_msgs.msg import DiagnosticArray
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 
 from wheelclimb_msgs.msg import DerailmentAlarm, PulseScore, WheelsetState
@@ -51,6 +57,9 @@ ALARM_VERDICT = {
 }
 
 
+CRITERIA_STATUS = "criteria_node: pulse scoring"
+WIRING_ATTEMPTS = 10
+
 # A run that climbed (truth) and the alarm states that say so.
 UNSAFE_TRUTH = {"marginal", "complete"}
 UNSAFE_ALARM = {"MARGINAL", "CLIMBING", "DERAILING"}
@@ -73,6 +82,7 @@ RUNS = (
     DemoRun("harder push", force_n=50.0, hold_s=0.1),
     DemoRun("long push", force_n=46.0, hold_s=0.2),
 )
+WIRING_RUN = DemoRun("wiring check", force_n=0.0, hold_s=0.1, duration_s=0.3)
 
 
 def executable(package: str, name: str) -> Path:
@@ -105,7 +115,14 @@ class Observer:
                                  reliable(1, latched=True))  # fmt: skip
         node.create_subscription(PulseScore, "/wheelclimb/pulse_scores", self.scores.append,
                                  reliable(100))  # fmt: skip
+        node.create_subscription(DiagnosticArray, "/diagnostics", self._on_diagnostics, 100)
         self.run_id = ""
+        self.criteria_heard_forces = False
+
+    def _on_diagnostics(self, array: DiagnosticArray) -> None:
+        for status in array.status:
+            if status.name == CRITERIA_STATUS and "sample yet" not in status.message:
+                self.criteria_heard_forces = True
 
     def run_start_s(self) -> float:
         """Stamp of the current run's first sample (the rig's clock runs on across runs)."""
@@ -166,6 +183,46 @@ def spin_for(node, seconds: float) -> None:
         rclpy.spin_once(node, timeout_sec=0.02)
 
 
+def call_run(node, client, processes, run_id: str, demo_run: DemoRun):
+    """Ask the rig for one run and wait for it; None when a node died meanwhile."""
+    request = StartRun.Request(
+        run_id=run_id,
+        force_amplitude_n=demo_run.force_n,
+        force_hold_s=demo_run.hold_s,
+        forward_speed_mps=demo_run.speed_mps,
+        yaw_angle_of_attack_rad=math.radians(demo_run.yaw_deg),
+        duration_s=demo_run.duration_s,
+    )
+    future = client.call_async(request)
+    while not future.done():
+        rclpy.spin_once(node, timeout_sec=0.02)
+        if any(p.poll() is not None for p in processes):
+            return None
+    return future.result()
+
+
+def check_wiring(node, client, observer: Observer, processes) -> bool:
+    """Unforced short runs until the diagnostics node has a live alarm state for one and the
+    criteria node has had forces (module docstring)."""
+    for attempt in range(1, WIRING_ATTEMPTS + 1):
+        observer.run_id = f"demo-wiring-{attempt}"
+        response = call_run(node, client, processes, observer.run_id, WIRING_RUN)
+        if response is None or not response.success:
+            return False
+        end = time.monotonic() + 1.5  # the criteria node reports once a second
+        while time.monotonic() < end:
+            rclpy.spin_once(node, timeout_sec=0.02)
+            # A live state under the run's id: its Imu samples came through (STALE comes first).
+            alarmed = any(
+                a.run_id == observer.run_id and a.state != DerailmentAlarm.STALE
+                for a in observer.alarms
+            )
+            if alarmed and observer.criteria_heard_forces:
+                print(f"wiring checked: {observer.run_id} reached both consumers", flush=True)
+                return True
+    return False
+
+
 def main() -> int:
     env = dict(os.environ)
     processes = start_nodes(env)
@@ -187,6 +244,9 @@ def main() -> int:
             if time.monotonic() > deadline or any(p.poll() is not None for p in processes):
                 print("the diagnostics or criteria node did not come up", file=sys.stderr)
                 return 1
+        if not check_wiring(node, client, observer, processes):
+            print("the rig's samples did not reach both consumers", file=sys.stderr)
+            return 1
         summary = []
         for number, demo_run in enumerate(RUNS, start=1):
             print(
@@ -197,21 +257,10 @@ def main() -> int:
             )
             first_score, first_alarm = len(observer.scores), len(observer.alarms)
             observer.run_id = f"demo-{number}"
-            request = StartRun.Request(
-                run_id=observer.run_id,
-                force_amplitude_n=demo_run.force_n,
-                force_hold_s=demo_run.hold_s,
-                forward_speed_mps=demo_run.speed_mps,
-                yaw_angle_of_attack_rad=demo_run.yaw_deg * 3.141592653589793 / 180.0,
-                duration_s=demo_run.duration_s,
-            )
-            future = client.call_async(request)
-            while not future.done():
-                rclpy.spin_once(node, timeout_sec=0.02)
-                if any(p.poll() is not None for p in processes):
-                    print("a node died during the run", file=sys.stderr)
-                    return 1
-            response = future.result()
+            response = call_run(node, client, processes, observer.run_id, demo_run)
+            if response is None:
+                print("a node died during the run", file=sys.stderr)
+                return 1
             if not response.success:
                 print(f"    rig refused the run: {response.message}")
                 failed = True
