@@ -52,7 +52,7 @@ def test_a_run_arrives_complete_and_equals_the_offline_run(rig):
     from sensor_msgs.msg import Imu
     from wheelclimb_sim.parameters import load_parameters
     from wheelclimb_sim.rig_messages import OUTCOME_CODES
-    from wheelclimb_sim.rig_runs import RunRequest, run
+    from wheelclimb_sim.rig_runs import RunRequest, run, run_seed
 
     from wheelclimb_msgs.msg import WheelRailForces, WheelsetState
     from wheelclimb_msgs.srv import StartRun
@@ -68,12 +68,13 @@ def test_a_run_arrives_complete_and_equals_the_offline_run(rig):
         force_amplitude_n=60.0, force_hold_s=0.2, forward_speed_mps=3.0, duration_s=0.6
     )
     response = call(node, client, request)
-    # The node seeds run n with noise_seed + n; this is its first run.
+    # The node seeds a run by its id (the rig names its first run run-0001).
     offline = run(
         RunRequest(force_amplitude_n=60.0, force_hold_s=0.2, forward_speed_mps=3.0, duration_s=0.6),
         load_parameters("scale_rig"),
-        seed=SEED + 1,
+        seed=run_seed(SEED, response.run_id),
     )
+    assert response.run_id == "run-0001"
     assert response.success, response.message
     assert response.outcome == OUTCOME_CODES[offline.outcome]
     n = offline.sample_count

@@ -9,9 +9,11 @@ run's truth outcome, the alarm's verdict and the pulse scores. Every number prin
 published; nothing is made up. Exits 0 when the series is done, 1 when a node failed.
 
 Before the series, short unforced "wiring" runs are repeated until both consumers have had the
-rig's samples. This node seeing their subscriptions does not mean the rig's publishers have
-matched them (DDS discovers per pair of participants). Without the check, the first run went
-unheard in 3 of 4 demos on a warm model cache.
+rig's samples: a live alarm from the diagnostics node and a status from the criteria node, both
+under the wiring run's id. This node seeing their subscriptions does not mean the rig's samples
+reach them (DDS discovers per pair of participants). Without the check, the diagnostics node had
+no Imu sample of run 1 in 3 of 4 demos of a fresh clone (17 Dec 2026). The rig seeds each run's
+noise by its run id, so the wiring runs do not change the series' numbers.
 """
 
 from __future__ import annotations
@@ -59,6 +61,8 @@ ALARM_VERDICT = {
 
 CRITERIA_STATUS = "criteria_node: pulse scoring"
 WIRING_ATTEMPTS = 10
+STARTUP_TIMEOUT_S = 120.0
+RUN_TIMEOUT_MARGIN_S = 30.0  # wall time a run may take beyond its simulated duration
 
 # A run that climbed (truth) and the alarm states that say so.
 UNSAFE_TRUTH = {"marginal", "complete"}
@@ -82,7 +86,8 @@ RUNS = (
     DemoRun("harder push", force_n=50.0, hold_s=0.1),
     DemoRun("long push", force_n=46.0, hold_s=0.2),
 )
-WIRING_RUN = DemoRun("wiring check", force_n=0.0, hold_s=0.1, duration_s=0.3)
+# Longer than the criteria node's 1 s status period (on the rig's simulated clock).
+WIRING_RUN = DemoRun("wiring check", force_n=0.0, hold_s=0.1, duration_s=1.2)
 
 
 def executable(package: str, name: str) -> Path:
@@ -117,12 +122,16 @@ class Observer:
                                  reliable(100))  # fmt: skip
         node.create_subscription(DiagnosticArray, "/diagnostics", self._on_diagnostics, 100)
         self.run_id = ""
-        self.criteria_heard_forces = False
+        self.criteria_runs: set[str] = set()  # run ids the criteria node has reported scoring
 
     def _on_diagnostics(self, array: DiagnosticArray) -> None:
         for status in array.status:
             if status.name == CRITERIA_STATUS and "sample yet" not in status.message:
-                self.criteria_heard_forces = True
+                self.criteria_runs.add(status.hardware_id)
+
+    def run_alarms(self) -> list[DerailmentAlarm]:
+        """The alarms published under the current run's id."""
+        return [a for a in self.alarms if a.run_id == self.run_id]
 
     def run_start_s(self) -> float:
         """Stamp of the current run's first sample (the rig's clock runs on across runs)."""
@@ -144,10 +153,10 @@ class Observer:
         )
 
     def _on_alarm(self, alarm: DerailmentAlarm) -> None:
-        if self.alarms and self.alarms[-1].state == alarm.state:
-            self.alarms.append(alarm)
-            return
+        previous = self.run_alarms()
         self.alarms.append(alarm)
+        if alarm.run_id != self.run_id or (previous and previous[-1].state == alarm.state):
+            return
         stamp = stamp_s(alarm.header)
         t = stamp - self.run_start_s()
         when = f"{t:6.3f} s" if math.isfinite(t) else "     - s"
@@ -184,7 +193,8 @@ def spin_for(node, seconds: float) -> None:
 
 
 def call_run(node, client, processes, run_id: str, demo_run: DemoRun):
-    """Ask the rig for one run and wait for it; None when a node died meanwhile."""
+    """Ask the rig for one run and wait for it: ``(response, None)``, or ``(None, why)`` when a
+    node died or the answer did not come in time."""
     request = StartRun.Request(
         run_id=run_id,
         force_amplitude_n=demo_run.force_n,
@@ -194,33 +204,34 @@ def call_run(node, client, processes, run_id: str, demo_run: DemoRun):
         duration_s=demo_run.duration_s,
     )
     future = client.call_async(request)
+    deadline = time.monotonic() + demo_run.duration_s + RUN_TIMEOUT_MARGIN_S
     while not future.done():
         rclpy.spin_once(node, timeout_sec=0.02)
         if any(p.poll() is not None for p in processes):
-            return None
-    return future.result()
+            return None, f"a node died during {run_id}"
+        if time.monotonic() > deadline:
+            future.cancel()
+            return None, f"no answer from the rig for {run_id} within {RUN_TIMEOUT_MARGIN_S:g} s"
+    return future.result(), None
 
 
-def check_wiring(node, client, observer: Observer, processes) -> bool:
-    """Unforced short runs until the diagnostics node has a live alarm state for one and the
-    criteria node has had forces (module docstring)."""
+def check_wiring(node, client, observer: Observer, processes) -> str | None:
+    """Unforced runs until both consumers have heard one (module docstring); None when they
+    have, else why not."""
     for attempt in range(1, WIRING_ATTEMPTS + 1):
         observer.run_id = f"demo-wiring-{attempt}"
-        response = call_run(node, client, processes, observer.run_id, WIRING_RUN)
-        if response is None or not response.success:
-            return False
-        end = time.monotonic() + 1.5  # the criteria node reports once a second
-        while time.monotonic() < end:
-            rclpy.spin_once(node, timeout_sec=0.02)
-            # A live state under the run's id: its Imu samples came through (STALE comes first).
-            alarmed = any(
-                a.run_id == observer.run_id and a.state != DerailmentAlarm.STALE
-                for a in observer.alarms
-            )
-            if alarmed and observer.criteria_heard_forces:
-                print(f"wiring checked: {observer.run_id} reached both consumers", flush=True)
-                return True
-    return False
+        response, why = call_run(node, client, processes, observer.run_id, WIRING_RUN)
+        if response is None:
+            return why
+        if not response.success:
+            return f"the rig refused the wiring run: {response.message}"
+        spin_for(node, 0.5)  # the run's last alarm and status
+        # A live state under the run's id: its Imu samples came through (STALE comes first).
+        alarmed = any(a.state != DerailmentAlarm.STALE for a in observer.run_alarms())
+        if alarmed and observer.run_id in observer.criteria_runs:
+            print(f"wiring checked: {observer.run_id} reached both consumers", flush=True)
+            return None
+    return f"the rig's samples did not reach both consumers in {WIRING_ATTEMPTS} wiring runs"
 
 
 def main() -> int:
@@ -233,7 +244,7 @@ def main() -> int:
     print("wheelclimb demo: rig_node, diagnostics_node, criteria_node started; compiling the model")
     failed = False
     try:
-        deadline = time.monotonic() + 180.0
+        deadline = time.monotonic() + STARTUP_TIMEOUT_S
         while not client.wait_for_service(timeout_sec=1.0):
             if time.monotonic() > deadline or any(p.poll() is not None for p in processes):
                 print("a node did not come up", file=sys.stderr)
@@ -244,8 +255,9 @@ def main() -> int:
             if time.monotonic() > deadline or any(p.poll() is not None for p in processes):
                 print("the diagnostics or criteria node did not come up", file=sys.stderr)
                 return 1
-        if not check_wiring(node, client, observer, processes):
-            print("the rig's samples did not reach both consumers", file=sys.stderr)
+        why = check_wiring(node, client, observer, processes)
+        if why is not None:
+            print(why, file=sys.stderr)
             return 1
         summary = []
         for number, demo_run in enumerate(RUNS, start=1):
@@ -255,11 +267,11 @@ def main() -> int:
                 f"{demo_run.speed_mps:g} m/s, yaw {demo_run.yaw_deg:g} deg",
                 flush=True,
             )
-            first_score, first_alarm = len(observer.scores), len(observer.alarms)
+            first_score = len(observer.scores)
             observer.run_id = f"demo-{number}"
-            response = call_run(node, client, processes, observer.run_id, demo_run)
+            response, why = call_run(node, client, processes, observer.run_id, demo_run)
             if response is None:
-                print("a node died during the run", file=sys.stderr)
+                print(why, file=sys.stderr)
                 return 1
             if not response.success:
                 print(f"    rig refused the run: {response.message}")
@@ -269,7 +281,7 @@ def main() -> int:
             truth = OUTCOME_NAMES.get(response.outcome, "unknown")
             # The alarm's word on the run: its last state before the input stopped (STALE
             # after the run only says that the samples ended).
-            states = [ALARM_NAMES[a.state] for a in observer.alarms[first_alarm:]]
+            states = [ALARM_NAMES[a.state] for a in observer.run_alarms()]
             live = [state for state in states if state != "STALE"]
             last = live[-1] if live else "(no alarm)"
             verdict = ALARM_VERDICT.get(last, "unknown")

@@ -63,3 +63,15 @@ def test_the_same_request_and_seed_give_the_same_samples():
     )
     # 0.2 s at the rig's 400 Hz (App. C.3), both ends included.
     assert first.sample_count == 81
+
+
+def test_run_seed_is_fixed_by_the_run_id():
+    # The rig node seeds each run's noise by its id: the same id gives the same noise in any
+    # session and at any place in it; other ids give other seeds, all valid numpy seeds.
+    from wheelclimb_sim.rig_runs import run_seed
+
+    assert run_seed(7, "demo-1") == run_seed(7, "demo-1")
+    seeds = {run_seed(7, f"demo-{k}") for k in range(100)}
+    assert len(seeds) == 100
+    assert run_seed(7, "demo-1") != run_seed(8, "demo-1")
+    assert all(0 <= s < 2**32 for s in seeds | {run_seed(2**31 - 1, "x")})

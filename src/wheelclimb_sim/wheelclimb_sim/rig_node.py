@@ -48,7 +48,7 @@ from wheelclimb_sim.rig_messages import (
     sample_messages,
     state_fields,
 )
-from wheelclimb_sim.rig_runs import RunRequest, run
+from wheelclimb_sim.rig_runs import RunRequest, run, run_seed
 from wheelclimb_sim.spin import spin_node
 
 INPUT_SHAPES = {
@@ -105,7 +105,7 @@ class RigNode(Node):
             "noise_seed",
             0,
             ParameterDescriptor(
-                description="seed of the run's noise; each run adds its run number",
+                description="seed of the run's noise, combined with the run id (rig_runs.run_seed)",
                 integer_range=[IntegerRange(from_value=0, to_value=2**31 - 1, step=1)],
             ),
         )
@@ -209,7 +209,7 @@ class RigNode(Node):
                 self._request(request),
                 params,
                 noise=self._value("measurement_noise"),
-                seed=self._value("noise_seed") + number,
+                seed=run_seed(self._value("noise_seed"), run_id),
             )
         except (ValueError, RuntimeError, OSError) as error:
             response.success = False

@@ -11,6 +11,7 @@ and an offline one give the same numbers for the same request and seed.
 from __future__ import annotations
 
 import math
+import zlib
 from dataclasses import dataclass
 from typing import Literal
 
@@ -139,6 +140,12 @@ class RigRun:
     @property
     def sample_count(self) -> int:
         return int(self.rows["t_s"].size)
+
+
+def run_seed(noise_seed: int, run_id: str) -> int:
+    """The noise seed of the run named ``run_id``: fixed by its name, not by its place in a
+    session, so a run asked for again under its name gets the same noise."""
+    return (noise_seed + zlib.crc32(run_id.encode("utf-8"))) % 2**32
 
 
 def run(
