@@ -138,3 +138,19 @@ def test_accelerometer_column_measures_the_acceleration() -> None:
     assert (
         np.max(np.abs(rows["lateral_accel_mps2"])) > 0.9
     )  # the 20 Hz sine passes the 100 Hz filter
+
+
+def test_accelerometer_column_keeps_a_flange_impact_between_truth_points() -> None:
+    # A rigid flange impact: the velocity drops 50 mm/s between two 2 kHz truth points, and the
+    # acceleration points on either side of the spike are 0 (they miss it). The accelerometer
+    # column must still integrate to the drop: its samples' sum over the 400 Hz grid is within
+    # 2 % of -50 mm/s (the 100 Hz filter spreads the impulse over a few samples; the sum of a
+    # smooth pulse sampled at 2.5 ms is exact to well under 1 %). Fed the acceleration points,
+    # the column would read 0 throughout.
+    t = np.arange(0.0, 0.3, FINE_S)
+    velocity = np.where(t > 0.1, -0.05, 0.0)
+    rows = rs.sample_run(
+        PARAMS, GEOMETRY, "right", t,
+        _truth(t, lateral_velocity_mps=velocity, lateral_acceleration_mps2=0.0),
+    )  # fmt: skip
+    assert float(np.sum(rows["lateral_accel_mps2"]) / 400.0) == pytest.approx(-0.05, rel=0.02)

@@ -684,7 +684,14 @@ def default_step_m(pair: ProfilePair) -> float:
     return DEFAULT_STEP_M * min(1.0, pair.nominal_rolling_radius_m / FULL_SCALE_RADIUS_M)
 
 
-@functools.cache
 def builtin_geometry(name: str, step_m: float | None = None) -> ContactGeometry:
-    """Contact geometry of a built-in pair (profiles.builtin_pair), built once per process."""
+    """Contact geometry of a built-in pair (profiles.builtin_pair), built once per process and
+    step; the default step, given or not (None), is one table."""
+    if step_m is not None and step_m == default_step_m(builtin_pair(name)):
+        step_m = None
+    return _builtin_geometry(name, step_m)
+
+
+@functools.cache
+def _builtin_geometry(name: str, step_m: float | None) -> ContactGeometry:
     return ContactGeometry.from_pair(builtin_pair(name), step_m)

@@ -16,7 +16,8 @@ load, passes unchanged).
 An *integrated* channel is fed the integral of the quantity it measures (the accelerometer: the
 wheelset's lateral velocity) and filtered by ``s H(s)``: for any signal that is ``H(s)`` applied
 to the derivative, but it keeps the impulse of a change faster than the input points. A rigid
-flange impact is such a change (a ~20 g spike well under 0.5 ms). Point samples of its
+flange impact is such a change (spikes of up to ~26 g in the rig's 2 kHz truth, over well
+under 0.5 ms). Point samples of its
 acceleration, linearly interpolated, got its velocity change wrong: by up to 86 mm/s over the
 540 runs of ``validate_alarm.py``, and +51 mm/s for a true -5 mm/s after a 53 mm/s impact. The
 velocity itself is continuous and interpolates well; the difference left is at most 8.7 mm/s,

@@ -130,12 +130,7 @@ class RigGeometry:
 
 def rig_geometry(result: RunResult, params: ParameterSet) -> RigGeometry:
     """The geometry facts of a simulated run (of the table it ran with)."""
-    step = result.scenario.geometry_step_m
-    geometry = (
-        builtin_geometry(params.profile_pair)
-        if step is None
-        else builtin_geometry(params.profile_pair, step)
-    )
+    geometry = builtin_geometry(params.profile_pair, result.scenario.geometry_step_m)
     left, right = geometry.flange_contact_y_m
     return RigGeometry(
         (float(left), float(right)),

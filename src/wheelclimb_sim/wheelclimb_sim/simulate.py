@@ -284,18 +284,11 @@ def geometry_step_m(scenario: Scenario, params: ParameterSet) -> float:
 
 
 @functools.lru_cache(maxsize=8)
-def _model(params: ParameterSet, geometry_step_m: float | None = None) -> _Model:
+def _model(params: ParameterSet, step_m: float | None = None) -> _Model:
     # By default the pair's default table (contact_geometry.default_step_m: WHSET's ~0.5 mm at
     # full scale, the same relative resolution on the 1/5 rig), the one the rig's samples are
     # taken with.
-    default = geometry_step_m is None or geometry_step_m == default_step_m(
-        builtin_pair(params.profile_pair)
-    )
-    geometry = (
-        builtin_geometry(params.profile_pair)  # one cache entry with rig_samples' table
-        if default
-        else builtin_geometry(params.profile_pair, geometry_step_m)
-    )
+    geometry = builtin_geometry(params.profile_pair, step_m)
     columns = np.array([FIELD_INDEX[name] for name in eom.GEOMETRY_FIELDS], dtype=np.int64)
     start, step, values, slopes = geometry.kernel_data()
     static = (
