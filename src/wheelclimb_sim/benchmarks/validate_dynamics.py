@@ -14,6 +14,13 @@ import numpy as np
 from wheelclimb_sim.excitation import process_b_test, ramp, step
 from wheelclimb_sim.measurement_chain import PHASE_ONE, PHASE_TWO, chain_from_parameters
 from wheelclimb_sim.parameters import load_parameters
+from wheelclimb_sim.rig_samples import (
+    INTEGRATED_CHANNELS,
+    N_MEASURED,
+    RigSampler,
+    rig_geometry,
+    run_truth,
+)
 from wheelclimb_sim.run_summary import flange_contact_pause_s, pulse_duration_s
 from wheelclimb_sim.simulate import Scenario, simulate, simulate_ensemble
 
@@ -72,13 +79,14 @@ def full_scale() -> None:
 
 
 def rig_channels(run, params, chain_kwargs):
-    lateral = run.lateral_force_n[:, 1]
-    vertical = run.vertical_force_n[:, 1]
-    # The accelerometer channel is fed the velocity (measurement_chain: integrated channel).
-    velocity = run.state[:, 1]
-    chain = chain_from_parameters(params, 3, **chain_kwargs, integrated_channels=(2,))
-    t, samples = chain.push(run.time_s, np.column_stack([lateral, vertical, velocity]))
-    return t, samples
+    """The right wheel's measured L and V and the accelerometer, through the rig's sampler."""
+    chain = chain_from_parameters(
+        params, N_MEASURED, **chain_kwargs, integrated_channels=INTEGRATED_CHANNELS
+    )
+    sampler = RigSampler(params, rig_geometry(run, params), "right", chain=chain)
+    rows = sampler.push(run.time_s, run_truth(run))
+    columns = ("right_lateral_n", "right_vertical_n", "lateral_accel_mps2")
+    return rows["t_s"], np.column_stack([rows[name] for name in columns])
 
 
 def rig(params_name: str = "scale_rig") -> None:

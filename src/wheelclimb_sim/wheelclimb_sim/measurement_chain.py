@@ -131,28 +131,28 @@ class MeasurementChain:
         self.internal_step_s = 1.0 / (self.sample_rate_hz * oversampling)
         integrated = _channel_indices(integrated_channels, n_channels)
         self.integrated_channels = integrated
-        self._plain = np.array([c for c in range(n_channels) if c not in integrated], dtype=int)
-        self._integrated = np.array(integrated, dtype=int)
-        # One discrete filter per kind of channel: H(s), and s H(s) for integrated inputs.
+        plain = [c for c in range(n_channels) if c not in integrated]
+        # (b, a, channels) of each discrete filter in use: H(s), and s H(s) for integrated inputs.
         self._filters = []
-        for numerator in (self.analog.b, np.polymul(self.analog.b, [1.0, 0.0])):
-            b, a, _ = signal.cont2discrete((numerator, self.analog.a), self.internal_step_s, "foh")
-            self._filters.append((np.ravel(b), np.ravel(a)))
+        for numerator, channels in (
+            (self.analog.b, plain),
+            (np.polymul(self.analog.b, [1.0, 0.0]), list(integrated)),
+        ):
+            if channels:
+                b, a, _ = signal.cont2discrete(
+                    (numerator, self.analog.a), self.internal_step_s, "foh"
+                )
+                self._filters.append((np.ravel(b), np.ravel(a), np.array(channels)))
         self.noise_std = self._per_channel("noise_std", noise_std)
         self.bias = self._per_channel("bias", bias)
         if np.any(self.noise_std < 0.0):
             raise ValueError(f"noise_std must be >= 0, got {noise_std!r}")
         self._rng = np.random.default_rng(seed)
-        self._zi: np.ndarray | None = None
+        self._zi: list[np.ndarray] | None = None  # one filter state per entry of _filters
         self._t0 = 0.0
         self._next_index = 0  # next internal grid index to filter
         self._last_t = -math.inf
         self._last_values = np.zeros(n_channels)
-
-    @property
-    def _groups(self) -> tuple[np.ndarray, np.ndarray]:
-        """Channel indices of each filter in ``_filters``: plain, integrated."""
-        return self._plain, self._integrated
 
     def _per_channel(self, name: str, value: np.ndarray | float) -> np.ndarray:
         array = np.broadcast_to(np.asarray(value, dtype=float), (self.n_channels,)).copy()
@@ -174,8 +174,8 @@ class MeasurementChain:
         if self._zi is None:
             self._t0 = float(t[0])
             self._zi = [
-                np.outer(signal.lfilter_zi(b, a), x[0, columns])
-                for (b, a), columns in zip(self._filters, self._groups, strict=True)
+                np.outer(signal.lfilter_zi(b, a), x[0, channels])
+                for b, a, channels in self._filters
             ]
         else:
             t = np.concatenate(([self._last_t], t))
@@ -188,9 +188,9 @@ class MeasurementChain:
         grid = self._t0 + indices * self.internal_step_s
         inputs = np.column_stack([np.interp(grid, t, x[:, c]) for c in range(self.n_channels)])
         filtered = np.empty_like(inputs)
-        for k, ((b, a), columns) in enumerate(zip(self._filters, self._groups, strict=True)):
-            filtered[:, columns], self._zi[k] = signal.lfilter(
-                b, a, inputs[:, columns], axis=0, zi=self._zi[k]
+        for k, (b, a, channels) in enumerate(self._filters):
+            filtered[:, channels], self._zi[k] = signal.lfilter(
+                b, a, inputs[:, channels], axis=0, zi=self._zi[k]
             )
         self._next_index = last_index + 1
         keep = indices % self.oversampling == 0
