@@ -14,7 +14,7 @@ import math
 import sys
 
 import numpy as np
-from wheelclimb_sim.dynamics import elastic_equations
+from wheelclimb_sim.dynamics.elastic_limit import elastic_limit, ramp_departure_index
 from wheelclimb_sim.dynamics.excitation import process_b_test, ramp, step
 from wheelclimb_sim.dynamics.simulate import Scenario, simulate, simulate_ensemble
 from wheelclimb_sim.parameters import load_parameters
@@ -43,21 +43,33 @@ def peaks(signal: np.ndarray) -> np.ndarray:
 
 
 def full_scale() -> None:
+    """3.3.2: steps on the truck. The elastic model against the limit of its own balance
+    (elastic_limit: wheel L/V at the limit) and the report's balance (eq 2.3, eta = 0), with
+    the printed K_phi and with journal springs 2 m apart (K_z b^2 = 2e6 N m/rad)."""
     params = load_parameters("full_scale")
-    for contact in ("elastic", "rigid"):
-        model = quasisteady.model_from_parameters(params, contact)
-        wheel_limit = float(quasisteady.derailment_limit(model, 0.0).wheel_lv_limit[0])
-        print(f"{contact} contact: quasisteady wheel L/V limit at zero yaw {wheel_limit:.3f} "
-              "(report: 2.0)")  # fmt: skip
+    stiff = dataclasses.replace(params, primary_roll_stiffness_nmprad=2.0e6)
+    cases = (("elastic", params), ("elastic", stiff), ("rigid", params))
+    for contact, case in cases:
+        model = quasisteady.model_from_parameters(case, contact)
+        limits = [float(quasisteady.derailment_limit(model, 0.0).wheel_lv_limit[0])]
+        if contact == "elastic":
+            own = elastic_limit(case)
+            limits.append(own.wheel_lv)
+            print(f"elastic contact, K_phi {case.primary_roll_stiffness_nmprad:g} N m/rad: "
+                  f"limit of its own balance {own.end} ({own.mode}) at wheel L/V "
+                  f"{own.wheel_lv:.3f}, F / F_z0 {own.load_factor:.3f}")  # fmt: skip
+        print(f"{contact} contact: quasisteady wheel L/V limit (report's balance) at zero yaw "
+              f"{limits[0]:.3f} (report: 2.0)")  # fmt: skip
         print(
             "force_kN outcome   t_contact_ms t_derail_ms ymax_mm min_Omega_ratio max_yaw_mrad "
-            "peakLV t_LV>qs_ms N0_kN Npeak_kN loss(side,ms) truck_peaks_mm"
+            "peakLV t_LV>limits_ms N0_kN Npeak_kN loss(side,ms) truck_peaks_mm"
         )
         for force in (-2.5e4, -3.0e4, -3.5e4, -4.0e4, -5.0e4, -6.0e4, -6.5e4, -7.0e4, -1.0e5):
-            run = simulate(truck_step(force, contact_model=contact), params)
+            run = simulate(truck_step(force, contact_model=contact), case)
             o = run.outcome
             lv = run.wheel_lv[:, 1]
             dt = 1.0 / run.scenario.sample_rate_hz
+            above = [float(1e3 * dt * np.count_nonzero(lv > limit)) for limit in limits]
             truck = -run.truck_lateral_displacement_m
             tp = peaks(truck)
             loss = [(s, round(1e3 * t, 1)) for s, t in o.contact_loss_s][:3]
@@ -66,7 +78,7 @@ def full_scale() -> None:
                 f"{1e3 * o.derailment_s:10.1f} "
                 f"{1e3 * np.abs(run.lateral_displacement_m).max():7.2f} "
                 f"{run.axle_speed_ratio.min():10.4f} {1e3 * np.abs(run.yaw_rad).max():10.3f} "
-                f"{lv.max():7.2f} {1e3 * dt * np.count_nonzero(lv > wheel_limit):8.1f} "
+                f"{lv.max():7.2f} {above} "
                 f"{run.normal_force_n[0, 1] / 1e3:6.1f} "
                 f"{run.normal_force_n[:, 1].max() / 1e3:8.0f} "
                 f"{loss} {np.round(1e3 * truck[tp][:3], 2)}"
@@ -157,41 +169,108 @@ def outcome_map(params_name: str = "scale_rig") -> None:
                 for r in cells))  # fmt: skip
 
 
+def _ramp_run(params, rate: float, contact: str):
+    return simulate(Scenario(force=ramp(-rate, target="wheelset"),
+                             duration_s=0.99 * params.actuator_max_force_n / rate, process="B",
+                             initial_lateral_m=0.0, sample_rate_hz=1000.0,
+                             contact_model=contact), params)  # fmt: skip
+
+
+def elastic_ramp(params, rate: float) -> None:
+    """The elastic ramp against the limit of its own balance (dynamics.elastic_limit) and the
+    report's balance (quasisteady, eq 2.3, on the elastic branches)."""
+    run = _ramp_run(params, rate, "elastic")
+    k = ramp_departure_index(run)
+    load = (run.lateral_force_n[k, 1] - run.lateral_force_n[k, 0]) / params.axle_load_n
+    wheel, axle = float(run.wheel_lv[k, 1]), float(run.axle_lv[k])
+    own = elastic_limit(params)
+    print(
+        f"{params.name} elastic ramp {rate:g} N/s (lateral_load_height_m "
+        f"{params.lateral_load_height_m:g}, K_phi {params.primary_roll_stiffness_nmprad:g}): "
+        f"{run.outcome.outcome} at "
+        f"{run.outcome.derailment_s:.3f} s; departs at {run.time_s[k]:.3f} s: contact "
+        f"lateral force / F_z0 {load:.3f}, axle L/V {axle:.3f}, wheel L/V {wheel:.3f}, "
+        f"V (left, right) {np.round(run.vertical_force_n[k] / params.axle_load_n, 3)} F_z0"
+    )
+    print(f"  own balance: {own.end} ({own.mode}) at F / F_z0 {own.load_factor:.3f} "
+          f"({100 * (load / own.load_factor - 1):+.1f} %), axle L/V {own.axle_lv:.3f} "
+          f"({100 * (axle / own.axle_lv - 1):+.1f} %), wheel L/V {own.wheel_lv:.3f} "
+          f"({100 * (wheel / own.wheel_lv - 1):+.1f} %); other wheel lifts at "
+          f"{own.wheel_lift_load_factor:.3f}")  # fmt: skip
+    plain = quasisteady.derailment_limit(quasisteady.model_from_parameters(params, "elastic"), 0.0)
+    print(
+        f"  report's balance (eq 2.3, eta = 0): axle {plain.axle_lv_limit[0]:.3f}, wheel "
+        f"{plain.wheel_lv_limit[0]:.3f}"
+    )
+
+
+def elastic_limits() -> None:
+    """The elastic model's quasisteady limits, its own balance and the report's (eq 2.3,
+    eta = 0, on the same branches), beside the report's figures (3.3.2; 4.2, Fig 4.2)."""
+    full = load_parameters("full_scale")
+    rig = load_parameters("scale_rig")
+    cases = (
+        ("full_scale", full, 0.0, "wheel 2.0"),
+        ("full_scale K_phi 2e6", dataclasses.replace(full, primary_roll_stiffness_nmprad=2e6),
+         0.0, "wheel 2.0"),
+        ("scale_rig", rig, 3.0, "axle 0.4"),
+        ("scale_rig", rig, 0.0, "axle 0.6"),
+        ("scale_rig", rig, -3.0, "axle 3.1"),
+    )  # fmt: skip
+    print(
+        "set angle_deg | own balance: end mode F/F_z0 axle wheel | report's balance: axle "
+        "wheel | report"
+    )
+    for name, params, angle, report in cases:
+        psi = math.radians(angle)
+        plain = quasisteady.derailment_limit(quasisteady.model_from_parameters(params, "elastic"),
+                                             psi)  # fmt: skip
+        try:
+            own = elastic_limit(params, psi)
+            mine = (f"{own.end} {own.mode} {own.load_factor:.3f} {own.axle_lv:.3f} "
+                    f"{own.wheel_lv:.3f}")  # fmt: skip
+        except ValueError as error:
+            mine = f"none ({error})"
+        print(
+            f"{name} {angle:+.0f} | {mine} | {plain.axle_lv_limit[0]:.3f} "
+            f"{plain.wheel_lv_limit[0]:.3f} | {report}"
+        )
+
+
 def slow_ramp() -> None:
-    """Process A: the climbing wheel's and the axle's L/V where the contact passes the
-    maximum-contact-angle point, against the quasisteady limit of the same contact model at
-    eta = 0 and at the roll moment the run's wheelset carries there
-    (quasisteady.limit_at_roll_moment_of, levers of the model's climb path at that point)."""
+    """Process A: a slow ramp on the wheelset at zero yaw. Elastic: where it leaves its
+    equilibria against the limit of its own balance (elastic_ramp). Rigid: the climbing wheel's
+    and the axle's L/V where the contact passes the maximum-contact-angle point, against the
+    quasisteady limit at eta = 0 and at the roll moment the run's wheelset carries there
+    (quasisteady.limit_at_roll_moment_of, levers of the rigid climb path at that point)."""
+    elastic_limits()
     for name, rate in (("full_scale", 1.0e5), ("scale_rig", 30.0)):
         params = load_parameters(name)
-        for contact in ("elastic", "rigid"):
-            model = quasisteady.model_from_parameters(params, contact)
-            run = simulate(Scenario(force=ramp(-rate, target="wheelset"),
-                                    duration_s=0.99 * params.actuator_max_force_n / rate,
-                                    process="B", initial_lateral_m=0.0, sample_rate_hz=1000.0,
-                                    contact_model=contact), params)  # fmt: skip
-            k = int(np.searchsorted(run.time_s, run.outcome.max_angle_passed_s)) - 1
-            if k < 0:
-                print(f"{name} {contact} ramp {rate:g} N/s: {run.outcome.outcome}, never past "
-                      "the maximum-angle point")  # fmt: skip
-                continue
-            wheel, axle = float(run.wheel_lv[k, 1]), float(run.axle_lv[k])
-            roll = run.state[k, elastic_equations.S_ROLL] if contact == "elastic" else None
-            where = run.lateral_displacement_m[k] if roll is None else roll
-            levers = model.path.evaluate(np.atleast_1d(where)).contact_lateral_m[0]
-            eta, matched = quasisteady.limit_at_roll_moment_of(
-                model, levers, run.vertical_force_n[k]
-            )
-            plain = quasisteady.derailment_limit(model, 0.0)
-            print(f"{name} {contact} ramp {rate:g} N/s: {run.outcome.outcome}; past the max-angle "
-                  f"point at {run.outcome.max_angle_passed_s:.3f} s (applied force / F_z0 "
-                  f"{rate * run.outcome.max_angle_passed_s / params.axle_load_n:.3f}), wheel L/V "
-                  f"{wheel:.3f}, axle L/V {axle:.3f}")  # fmt: skip
-            for label, limit in (("eta = 0", plain), (f"run's eta = {eta:.3f}", matched)):
-                q_wheel, q_axle = float(limit.wheel_lv_limit[0]), float(limit.axle_lv_limit[0])
-                print(f"  quasisteady at {label}: wheel {q_wheel:.3f} "
-                      f"({100 * (wheel / q_wheel - 1):+.1f} %), axle {q_axle:.3f} "
-                      f"({100 * (axle / q_axle - 1):+.1f} %)")  # fmt: skip
+        elastic_ramp(params, rate)
+        if name == "scale_rig":  # the climb's lateral creep resists a faster ramp
+            elastic_ramp(params, 0.1 * rate)
+        if name == "full_scale":  # journal springs 2 m apart: K_phi = K_z b^2 (parameters.md)
+            elastic_ramp(dataclasses.replace(params, primary_roll_stiffness_nmprad=2.0e6), rate)
+        else:  # the force at the journals' height instead of the gimbal's roll axis
+            elastic_ramp(dataclasses.replace(params, lateral_load_height_m=0.0), rate)
+        model = quasisteady.model_from_parameters(params, "rigid")
+        run = _ramp_run(params, rate, "rigid")
+        k = int(np.searchsorted(run.time_s, run.outcome.max_angle_passed_s)) - 1
+        wheel, axle = float(run.wheel_lv[k, 1]), float(run.axle_lv[k])
+        levers = model.path.evaluate(np.atleast_1d(run.lateral_displacement_m[k]))
+        eta, matched = quasisteady.limit_at_roll_moment_of(
+            model, levers.contact_lateral_m[0], run.vertical_force_n[k]
+        )
+        plain = quasisteady.derailment_limit(model, 0.0)
+        print(f"{name} rigid ramp {rate:g} N/s: {run.outcome.outcome}; past the max-angle "
+              f"point at {run.outcome.max_angle_passed_s:.3f} s (applied force / F_z0 "
+              f"{rate * run.outcome.max_angle_passed_s / params.axle_load_n:.3f}), wheel L/V "
+              f"{wheel:.3f}, axle L/V {axle:.3f}")  # fmt: skip
+        for label, limit in (("eta = 0", plain), (f"run's eta = {eta:.3f}", matched)):
+            q_wheel, q_axle = float(limit.wheel_lv_limit[0]), float(limit.axle_lv_limit[0])
+            print(f"  quasisteady at {label}: wheel {q_wheel:.3f} "
+                  f"({100 * (wheel / q_wheel - 1):+.1f} %), axle {q_axle:.3f} "
+                  f"({100 * (axle / q_axle - 1):+.1f} %)")  # fmt: skip
 
 
 def yaw_ramp() -> None:

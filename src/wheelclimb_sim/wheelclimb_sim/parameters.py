@@ -72,6 +72,10 @@ class ParameterSet:
     contact_restitution_speed_mps: float  # approach speed at which e holds
     hold_stop_stiffness_npm: float  # the rig's one-sided lateral stop at the start offset, 0: none
     hold_stop_damping_nspm: float  # its damper
+    # Height above the axle centre where the lateral suspension/linkage and applied forces reach
+    # the wheelset (elastic model only; the rigid model takes the journals, eq 3.25): 0 at the
+    # journals, minus the rolling radius at the rig's gimbal roll axis (App. B).
+    lateral_load_height_m: float
 
     def __post_init__(self) -> None:
         _validate(self)
@@ -137,11 +141,13 @@ _SIGNED = (
     "initial_lateral_offset_m",
     "accelerometer_bias_mps2",
     "force_bias_n",
+    "lateral_load_height_m",
 )
 # Small-angle model (report 3.1.4): yaw and roll angles small; the rig's gimbal allows +-3 deg.
 _MAX_TRUCK_YAW_RAD = math.radians(10.0)
 # Lateral stop beyond 0.1 m is not a wheelset on a track.
 _MAX_STOP_M = 0.1
+_MAX_LOAD_HEIGHT_M = 1.0  # a wheel radius is ~0.5 m at full scale
 _MAX_FILTER_ORDER = 8
 
 
@@ -191,6 +197,8 @@ def _validate(params: ParameterSet) -> None:
             "initial_lateral_offset_m",
             "must lie inside +-stop_lateral_displacement_m (the run would start derailed)",
         )
+    if abs(params.lateral_load_height_m) > _MAX_LOAD_HEIGHT_M:
+        _fail(params, "lateral_load_height_m", "must be within +-1 m of the axle centre")
     if not 1 <= params.filter_order <= _MAX_FILTER_ORDER:
         _fail(params, "filter_order", f"must be in 1..{_MAX_FILTER_ORDER}")
     if params.filter_cutoff_hz >= 0.5 * params.sample_rate_hz:

@@ -11,6 +11,7 @@ tables of the rigid model, creepages of eqs 3.7-3.9 per contact). Balances (REP-
     m_w y_ddot   = sum F_y + K_y (y_t - y) + B_y (y_t_dot - y_dot) + s F_a + F_stop
     m_w z_ddot   = sum F_z - F_z0 - K_z (z - z_0) - B_z z_dot                          (3.19)
     I_xx phi_ddot = sum M_x + M_xx0 - K_phi phi - B_phi phi_dot + g I_yy Omega psi_dot (3.20)
+                    - h_s (F_sy + s F_a)
     I_zz psi_ddot = sum M_z + K_psi (psi_t - psi) - B_psi psi_dot + M_z0 - g I_yy Omega phi_dot
     I_yy Omega_dot = sum M_spin - B_Omega Omega                                         (3.21)
     m_r,y (y_r,i_ddot + y_track_ddot) = -k_r,y y_r,i - b_r,y y_r,i_dot - F_y,i   (rail i lateral)
@@ -18,7 +19,10 @@ tables of the rigid model, creepages of eqs 3.7-3.9 per contact). Balances (REP-
 
 ``F_z0`` is the axle load set through the linkage (the rig's 44 N), independent of the moving
 mass m_w, and ``z_0`` the static z of the centred wheelset (the suspension's spring carries
-exactly ``F_z0`` there, as in the rigid model). ``F_stop`` is the rig's one-sided lateral stop
+exactly ``F_z0`` there, as in the rigid model). ``h_s`` is the height above the axle centre
+where the lateral suspension force F_sy and the applied force reach the wheelset
+(``lateral_load_height_m``: 0 at the journals, eq 3.25's r-bar F_SY; the rig's gimbal roll axis
+through the contact points, App. B). ``F_stop`` is the rig's one-sided lateral stop
 (B.5, 4.4): a spring and damper at the start offset that only pushes. The truck lateral
 equation is WHSET's (eq 3.29).
 """
@@ -82,8 +86,9 @@ STATE_NAMES = (
 (
     P_RAIL_MY, P_RAIL_KY, P_RAIL_BY, P_RAIL_MZ, P_RAIL_KZ, P_RAIL_BZ, P_ESTAR, P_ALPHA,
     P_HOLD_Y, P_HOLD_SIGN, P_HOLD_K, P_HOLD_B, P_MAXANG_WHEEL_Y, P_TIP_WHEEL_Y, P_STOP,
-) = range(eom.N_PARAMS, eom.N_PARAMS + 15)  # fmt: skip
-N_PARAMS = eom.N_PARAMS + 15
+    P_LOAD_HEIGHT,
+) = range(eom.N_PARAMS, eom.N_PARAMS + 16)  # fmt: skip
+N_PARAMS = eom.N_PARAMS + 16
 
 # The rigid model's truth channels (per-wheel totals: normal force the sum over branches,
 # contact angle, radius and creepages weighted by normal force), then the branches' own.
@@ -254,12 +259,13 @@ def evaluate(t, x, args, dxdt, out):
                 0.0, p[P_HOLD_K] * depth + p[P_HOLD_B] * p[P_HOLD_SIGN] * vy
             )
     mass = p[eom.P_MASS]
-    ay = (force_y[0] + force_y[1] + f_sy + p[eom.P_WHEELSET_SHARE] * applied + stop) / mass
+    lateral_load = f_sy + p[eom.P_WHEELSET_SHARE] * applied
+    ay = (force_y[0] + force_y[1] + lateral_load + stop) / mass
     spring = p[eom.P_KZ] * (z - p[eom.P_Z0])  # P_Z0: static z of the centred wheelset
     az = (force_z[0] + force_z[1] - p[eom.P_FZ0] - spring - p[eom.P_BZ] * vz) / mass
     aroll = (
         m_roll + p[eom.P_MXX0] - p[eom.P_KPHI] * roll - p[eom.P_BPHI] * vroll
-        + gyro * p[eom.P_IYY] * omega * psidot
+        + gyro * p[eom.P_IYY] * omega * psidot - p[P_LOAD_HEIGHT] * lateral_load
     ) / p[eom.P_IXX]  # fmt: skip
     dxdt[eom.S_Y] = vy
     dxdt[eom.S_VY] = ay

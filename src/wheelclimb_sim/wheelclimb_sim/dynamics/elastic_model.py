@@ -76,6 +76,7 @@ def parameters(rigid_p: np.ndarray, scenario, params: ParameterSet, model: Elast
     p[eq.P_MAXANG_WHEEL_Y] = model.branches.flange_max_angle_wheel_y_m
     p[eq.P_TIP_WHEEL_Y] = model.branches.flange_tip_wheel_y_m + _TIP_REACHED_M
     p[eq.P_STOP] = params.stop_lateral_displacement_m
+    p[eq.P_LOAD_HEIGHT] = params.lateral_load_height_m
     p[eom.P_Z0] = _centred_static_z(p, model)
     return p
 

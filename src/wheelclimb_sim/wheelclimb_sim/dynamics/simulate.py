@@ -546,6 +546,13 @@ def _elastic_scale(scenario: Scenario) -> float | None:
     return scenario.contact_step_scale if scenario.contact_model == "elastic" else None
 
 
+def run_inputs(scenario: Scenario, params: ParameterSet) -> tuple[tuple, np.ndarray]:
+    """The right-hand side's arguments and the initial state (at rest, in static equilibrium for
+    the elastic model) of a scenario, as :func:`simulate` builds them."""
+    model, args = _prepared(scenario, params)
+    return args, _settings(scenario, params, model, args)[0]
+
+
 def simulate(scenario: Scenario, params: ParameterSet) -> RunResult:
     """Run one scenario; see the module docstring. ValueError on bad input or solver failure."""
     start = time.perf_counter()

@@ -60,3 +60,5 @@ contact_restitution: 0.9            # choice: steel on steel, low-speed impact
 contact_restitution_speed_mps: 0.2  # choice: flange approach speeds of the 3.3.2 runs
 hold_stop_stiffness_npm: 0.0        # no stop: the full-scale runs start centred (3.3.2)
 hold_stop_damping_nspm: 0.0         # no stop (above)
+lateral_load_height_m: 0.0          # eq 3.25 (r-bar F_SY): the primary suspension acts at the
+                                    # journals, on the axle's centre line (3.1.4, Fig. 3.4)

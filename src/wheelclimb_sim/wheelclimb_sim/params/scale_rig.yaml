@@ -68,3 +68,7 @@ contact_restitution: 0.8            # choice: polycarbonate on polycarbonate, lo
 contact_restitution_speed_mps: 0.05 # the rig's flange approach speeds, 0.02-0.1 m/s (3.4.2)
 hold_stop_stiffness_npm: 1.0e+6     # B.5 stops / 4.4 retaining wheels: choice, about the rail's
 hold_stop_damping_nspm: 3.3e+3      # choice: half critical on the 11.2 kg wheelset
+lateral_load_height_m: -0.0914      # App. B: the linkage reaches the wheelset through the gimbal's
+                                    # roll bearing, whose axis (the balance's) is colinear with the
+                                    # contact points when centred: one rolling radius (91.4 mm)
+                                    # below the axle

@@ -1,0 +1,91 @@
+"""The elastic model's own quasisteady limit (dynamics/elastic_limit.py) against closed forms, the
+report's balance and slow ramps of the same model (docs/validation.md, "Quasi-static")."""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+
+import numpy as np
+import pytest
+from wheelclimb_sim.contact.branches import builtin_branches
+from wheelclimb_sim.dynamics import simulate as sim
+from wheelclimb_sim.dynamics.elastic_limit import elastic_limit, ramp_departure_index
+from wheelclimb_sim.dynamics.excitation import ramp
+from wheelclimb_sim.parameters import load_parameters
+
+from wheelclimb_sim import quasisteady
+
+RIG = load_parameters("scale_rig")
+FULL = load_parameters("full_scale")
+
+
+@pytest.fixture(scope="module")
+def rig_limit():
+    return elastic_limit(RIG)
+
+
+def test_the_path_starts_centred_with_equal_treads(rig_limit) -> None:
+    # Symmetric pair, zero yaw, no force: both treads carry the same load, no flange (closed
+    # form; the Newton residual is 1e-10 of the axle load).
+    first = rig_limit.normal_force_n[0]
+    assert rig_limit.applied_force_n[0] == 0.0
+    assert abs(rig_limit.lateral_m[0]) < 1e-9
+    assert first[0] == pytest.approx(first[2], rel=1e-6)
+    assert first[1] == 0.0 and first[3] == 0.0
+
+
+def test_rig_climbs_at_the_limit_of_the_reports_balance(rig_limit) -> None:
+    # With the lateral force at the gimbal's roll axis (App. B: colinear with the contact
+    # points), the wheelset climbs as eq (2.3) assumes: the climbing tread unloads, the other
+    # wheel keeps its load, and the fold lies within 5 % (the issue's tolerance) of the report's
+    # balance on the same branches (quasisteady.py, eta = 0). What remains (3 % axle) is the
+    # flange's lateral force acting below the roll axis and the suspension's vertical spring.
+    assert rig_limit.end == "fold" and rig_limit.mode == "climb"
+    assert math.isnan(rig_limit.wheel_lift_load_factor)
+    report = quasisteady.derailment_limit(quasisteady.model_from_parameters(RIG, "elastic"), 0.0)
+    assert rig_limit.axle_lv == pytest.approx(float(report.axle_lv_limit[0]), rel=0.05)
+    assert rig_limit.wheel_lv == pytest.approx(float(report.wheel_lv_limit[0]), rel=0.05)
+
+
+def test_a_force_at_the_axle_tips_the_free_wheelset() -> None:
+    # The frictionless roll balance about the axle: the flange's lateral force, one rolling
+    # radius r below the axle, loads the climbing tread, so the other wheel unloads first and
+    # the wheelset tips about the climbing rail. It lifts where F r ~ F_z0 L (L the tread
+    # contact's lever): at most that, and at least 10 % below it, since the climbing wheel's
+    # load moves onto its flange contact, inside and below the tread's (branch tables).
+    params = dataclasses.replace(RIG, lateral_load_height_m=0.0)
+    limit = elastic_limit(params)
+    assert limit.mode == "tip" and limit.end == "derailed"
+    tread = builtin_branches(params.profile_pair).evaluate(0.0, 0.0, 0)
+    overturning = float(tread.contact_lateral_m[0] / -tread.contact_vertical_m[0])
+    assert 0.9 * overturning < limit.wheel_lift_load_factor < overturning
+    assert limit.load_factor > limit.wheel_lift_load_factor
+
+
+@pytest.mark.parametrize(("params", "rate"), [(FULL, 1.0e5), (RIG, 3.0)], ids=["full_scale", "rig"])
+def test_slow_ramp_derails_at_the_limit_of_its_own_balance(params, rate: float) -> None:
+    # Issue 11 "Quasi-static": a slow ramp derails at the quasisteady limit of the same contact
+    # within 5 % (the issue's tolerance), force and L/V. Full scale tips (force at the journals,
+    # the printed K_phi); the rig climbs. The rig's faster 30 N/s ramp is 8 % above in force:
+    # the climb's lateral creep resists its speed (docs/validation.md).
+    limit = elastic_limit(params)
+    run = sim.simulate(
+        sim.Scenario(
+            force=ramp(-rate, target="wheelset"),
+            duration_s=0.99 * params.actuator_max_force_n / rate,
+            process="B",
+            initial_lateral_m=0.0,
+            sample_rate_hz=1000.0,
+            contact_model="elastic",
+        ),
+        params,
+    )
+    assert run.outcome.outcome == "complete"
+    k = ramp_departure_index(run)
+    lateral = run.lateral_force_n[k]
+    load = (lateral[1] - lateral[0]) / params.axle_load_n
+    assert load == pytest.approx(limit.load_factor, rel=0.05)
+    assert run.axle_lv[k] == pytest.approx(limit.axle_lv, rel=0.05)
+    assert run.wheel_lv[k, 1] == pytest.approx(limit.wheel_lv, rel=0.05)
+    assert np.all(run.time_s[: k + 1] < run.outcome.derailment_s)
