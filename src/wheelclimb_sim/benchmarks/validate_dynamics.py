@@ -4,7 +4,7 @@ Usage: python src/wheelclimb_sim/benchmarks/validate_dynamics.py BLOCK [RIG_PARA
 of full, rig, map, ramp, yaw, converged, peaks, sensitivity, processc, all (RIG_PARAMS, a
 built-in name or YAML path, replaces scale_rig in rig and map). Prints one block per "Must
 show" item of issues 4 and 11 (numbers only; the comparison is in the docs). Runs use the
-default (elastic) contact model unless a block names the rigid one beside it.
+default contact model (contact.DEFAULT_CONTACT_MODEL, rigid) unless a block names the model.
 """
 
 from __future__ import annotations
@@ -64,7 +64,8 @@ def full_scale() -> None:
             "force_kN outcome   t_contact_ms t_derail_ms ymax_mm min_Omega_ratio max_yaw_mrad "
             "peakLV t_LV>limits_ms N0_kN Npeak_kN loss(side,ms) truck_peaks_mm"
         )
-        for force in (-2.5e4, -3.0e4, -3.5e4, -4.0e4, -5.0e4, -6.0e4, -6.5e4, -7.0e4, -1.0e5):
+        steps = (-2.5e4, -3.0e4, -3.5e4, -4.0e4, -5.0e4, -6.0e4, -6.5e4, -7.0e4, -1.0e5)
+        for force in (*steps, -1.2e5, -1.4e5):
             run = simulate(truck_step(force, contact_model=contact), case)
             o = run.outcome
             lv = run.wheel_lv[:, 1]
