@@ -29,7 +29,7 @@ def test_the_path_starts_centred_with_equal_treads(rig_limit) -> None:
     # Symmetric pair, zero yaw, no force: both treads carry the same load, no flange (closed
     # form; the Newton residual is 1e-10 of the axle load).
     first = rig_limit.normal_force_n[0]
-    assert rig_limit.applied_force_n[0] == 0.0
+    assert abs(rig_limit.applied_force_n[0]) < 1e-9 * RIG.axle_load_n
     assert abs(rig_limit.lateral_m[0]) < 1e-9
     assert first[0] == pytest.approx(first[2], rel=1e-6)
     assert first[1] == 0.0 and first[3] == 0.0
