@@ -3,8 +3,10 @@
 Usage: python src/wheelclimb_sim/benchmarks/validate_dynamics.py BLOCK [RIG_PARAMS], BLOCK one
 of full, rig, map, ramp, yaw, converged, peaks, sensitivity, processc, all (RIG_PARAMS, a
 built-in name or YAML path, replaces scale_rig in rig and map). Prints one block per "Must
-show" item of issues 4 and 11 (numbers only; the comparison is in the docs). Runs use the
-default contact model (contact.DEFAULT_CONTACT_MODEL, rigid) unless a block names the model.
+show" item of issues 4 and 11 (numbers only; the comparison is in the docs). The default
+contact model is the rigid one (``contact.DEFAULT_CONTACT_MODEL``); every block names the
+model it runs: full, rig, map, ramp and processc both, yaw the rigid one, converged, peaks and
+sensitivity the elastic one.
 """
 
 from __future__ import annotations
@@ -26,7 +28,7 @@ from wheelclimb_sim.rig.samples import (
     rig_geometry,
     run_truth,
 )
-from wheelclimb_sim.rig.summary import flange_contact_pause_s, pulse_duration_s
+from wheelclimb_sim.rig.summary import flange_contact_pause_s, pulse_duration_s, summarize
 
 from wheelclimb_sim import quasisteady
 
@@ -84,85 +86,174 @@ def full_scale() -> None:
                 f"{run.normal_force_n[:, 1].max() / 1e3:8.0f} "
                 f"{loss} {np.round(1e3 * truck[tp][:3], 2)}"
             )
-    base = simulate(truck_step(-3.0e4), params)
-    fixed = simulate(truck_step(-3.0e4, axle_speed="fixed"), params)
-    no_gyro = simulate(truck_step(-3.0e4, gyroscopic=False), params)
-    tight = simulate(truck_step(-3.0e4, rtol=1e-7), params)
+    base = simulate(truck_step(-3.0e4, contact_model="rigid"), params)
+    fixed = simulate(truck_step(-3.0e4, contact_model="rigid", axle_speed="fixed"), params)
+    no_gyro = simulate(truck_step(-3.0e4, contact_model="rigid", gyroscopic=False), params)
+    tight = simulate(truck_step(-3.0e4, contact_model="rigid", rtol=1e-7), params)
     ymax = np.abs(base.lateral_displacement_m).max()
     for name, other in (("fixed axle speed", fixed), ("no gyroscopic", no_gyro),
                         ("rtol 1e-7 (base 1e-6)", tight)):  # fmt: skip
         change = np.abs(other.lateral_displacement_m).max() / ymax - 1.0
         nchange = other.normal_force_n[:, 1].max() / base.normal_force_n[:, 1].max() - 1.0
         print(
-            f"30 kN, {name}: outcome {other.outcome.outcome}, max|y| change {100 * change:+.3f} %,"
-            f" peak N change {100 * nchange:+.2f} %"
+            f"rigid 30 kN, {name}: outcome {other.outcome.outcome}, max|y| change "
+            f"{100 * change:+.3f} %, peak N change {100 * nchange:+.2f} %"
         )
 
 
-def rig_channels(run, params, chain_kwargs):
-    """The right wheel's measured L and V and the accelerometer, through the rig's sampler."""
+def rig_rows(run, params, chain_kwargs):
+    """A right-climbing run's sample rows (rig/samples.py COLUMNS) through the given chain."""
     chain = chain_from_parameters(
         params, N_MEASURED, **chain_kwargs, integrated_channels=INTEGRATED_CHANNELS
     )
     sampler = RigSampler(params, rig_geometry(run, params), "right", chain=chain)
-    rows = sampler.push(run.time_s, run_truth(run))
-    columns = ("right_lateral_n", "right_vertical_n", "lateral_accel_mps2")
-    return rows["t_s"], np.column_stack([rows[name] for name in columns])
+    return sampler.push(run.time_s, run_truth(run))
+
+
+def held_step_run(params, force_n: float, contact: str, duration_s: float = 1.0):
+    """Report 3.4.2's derailing input: the actuator opened and held (a step through its lag),
+    the wheelset released from the stop near the left rail, 0 deg, Process B."""
+    test = process_b_test(params, force_n, duration_s)
+    return simulate(
+        Scenario(force=test.force, duration_s=duration_s, process="B", contact_model=contact,
+                 initial_lateral_m=test.initial_lateral_offset_m, sample_rate_hz=4000.0),
+        params,
+    )  # fmt: skip
+
+
+def derailing_step_n(params, contact: str, low_n: float = 10.0, tolerance_n: float = 0.5):
+    """Smallest held step (within ``tolerance_n``) whose run derails completely, by bisection
+    between ``low_n`` and the actuator's limit; None if the limit does not derail."""
+    high_n = params.actuator_max_force_n
+    if held_step_run(params, high_n, contact).outcome.outcome != "complete":
+        return None
+    while high_n - low_n > tolerance_n:
+        middle = 0.5 * (low_n + high_n)
+        if held_step_run(params, middle, contact).outcome.outcome == "complete":
+            high_n = middle
+        else:
+            low_n = middle
+    return low_n, high_n
+
+
+def _ms(seconds: float | None) -> str:
+    return "-" if seconds is None or math.isnan(seconds) else f"{1e3 * seconds:.1f}"
+
+
+def rig_case(params, force_n: float, contact: str) -> None:
+    """One held-step run against 3.4.2: the pause (rig/summary.py: the displacement held at
+    flange contact until the climb takes off), the pulse (the flange-contact period), peak L,
+    the deceleration at contact and the L/V peaks, on the 100 Hz / 400 Hz chain."""
+    run = held_step_run(params, force_n, contact)
+    o = run.outcome
+    rows = rig_rows(run, params, PHASE_TWO)
+    t, in_contact = rows["t_s"], rows["right_flange_contact"]
+    s = summarize(rows, "right", wheel_lv_limit=None)
+    toward_m = -(rows["true_lateral_displacement_m"] - rows["track_lateral_m"])
+    pauses = [flange_contact_pause_s(t, toward_m, in_contact, f) for f in (0.05, 0.2)]
+    contact_t = t[in_contact]
+    period = contact_t[-1] - contact_t[0] if contact_t.size else math.nan
+    approach = float(np.max(-run.state[run.time_s <= o.flange_contact_s, 1]))
+    lateral, toward = rows["right_lateral_n"], -rows["lateral_accel_mps2"]
+    k = int(np.argmin(toward))
+    pushed = float(np.max(toward[t <= o.flange_contact_s]))
+    lv = rows["right_lv"]
+    lv_peaks = peaks(lv)
+    big = lv_peaks[lv[lv_peaks] > 0.3 * lv.max()][:4]
+    pause = s["flange_contact_pause_ms"]
+    print(
+        f"{contact} {force_n:.1f} N: {o.outcome}, approach {1e3 * approach:.0f} mm/s, contact at "
+        f"{_ms(o.flange_contact_s)} ms; pause {_ms(None if pause is None else pause / 1e3)} ms "
+        f"(take-off 5 % / 20 %: {_ms(pauses[0])} / {_ms(pauses[1])}), climb to the max-angle "
+        f"point {_ms(o.max_angle_passed_s - o.flange_contact_s)} ms; flange contact period "
+        f"{_ms(period)} ms ({_ms(s['flange_contact_s'])} in contact), derailed "
+        f"{_ms(o.derailment_s - o.flange_contact_s)} ms after contact"
+    )
+    print(
+        f"   100 Hz: peak L {s['peak_lateral_force_n']:.1f} N, L above 50 % "
+        f"{_ms(s['lateral_force_pulse_s'])} ms; acceleration toward the rail {pushed / G:+.2f}"
+        f" g before contact, {s['peak_lateral_decel_g']:+.2f} g at contact (m a "
+        f"{params.wheelset_mass_kg * toward[k]:+.1f} N) with L {lateral[k]:.1f} N, applied "
+        f"{-rows['applied_force_n'][k]:.1f} N; L/V peaks at {np.round(1e3 * t[big], 1)} ms: "
+        f"{np.round(lv[big], 2)}; V min {rows['right_vertical_n'].min():.1f} N at "
+        f"{1e3 * t[np.argmin(rows['right_vertical_n'])]:.1f} ms"
+    )
+    phase_one = rig_rows(run, params, PHASE_ONE)
+    print(
+        f"   25 Hz/200 Hz: peak L {phase_one['right_lateral_n'].max():.1f} N, L above 50 % "
+        f"{_ms(pulse_duration_s(phase_one['t_s'], phase_one['right_lateral_n'], 0.5))} ms"
+    )
 
 
 def rig(params_name: str = "scale_rig") -> None:
+    """Report 3.4.2 (Figs 3.10-3.17, a derailing Process B run): held steps at 0 deg from the
+    largest that does not derail up, each model named; then the elastic model with a softer
+    lateral support in series (the rail's, a stand-in for compliance the report does not give)."""
     params = load_parameters(params_name)
-    for force, hold in ((40.0, 0.1), (60.0, 0.1), (75.0, 0.1), (60.0, 0.4)):
-        test = process_b_test(params, force, hold)
-        run = simulate(
-            Scenario(force=test.force, duration_s=1.0, process="B",
-                     initial_lateral_m=test.initial_lateral_offset_m, sample_rate_hz=4000.0),
-            params,
-        )  # fmt: skip
-        fc = run.flange_contact[:, 1]
-        pause = flange_contact_pause_s(run.time_s, run.state[:, 1], fc)
-        lateral = run.lateral_force_n[:, 1]
-        width = pulse_duration_s(run.time_s, lateral, 0.5)
-        accel = run.lateral_acceleration_mps2 / G
-        vertical = run.vertical_force_n[:, 1]
+    k_rail, m_rail = params.rail_lateral_stiffness_npm, params.rail_lateral_modal_mass_kg
+    softer = dataclasses.replace(
+        params,
+        rail_lateral_stiffness_npm=0.1 * k_rail,
+        rail_lateral_damping_nspm=0.2 * math.sqrt(0.1 * k_rail * m_rail),  # 10 % of critical
+    )
+    for label, contact, variant in (
+        ("", "elastic", params),
+        ("", "rigid", params),
+        (f" (rail lateral stiffness x0.1: {0.1 * k_rail:.3g} N/m)", "elastic", softer),
+    ):
+        bracket = derailing_step_n(variant, contact)
+        if bracket is None:
+            print(f"{contact}{label}: no held step up to {variant.actuator_max_force_n} N derails")
+            continue
+        low, high = bracket
         print(
-            f"rig {force:.0f} N hold {hold} s: {run.outcome.outcome}, flange contact at "
-            f"{1e3 * run.outcome.flange_contact_s:.1f} ms, pause {1e3 * pause:.1f} ms, truth: "
-            f"peak L {lateral.max():.1f} N, L pulse {1e3 * width:.1f} ms, decel peak "
-            f"{accel.max():+.2f} g / accel min {accel.min():+.2f} g, V min {vertical.min():.1f} N"
-            f" at {1e3 * run.time_s[np.argmin(vertical)]:.0f} ms"
+            f"{contact}{label}: held steps at 0 deg derail completely from {low:.1f}-{high:.1f} N"
         )
-        for label, chain in (("100 Hz/400 Hz", PHASE_TWO), ("25 Hz/200 Hz", PHASE_ONE)):
-            t, s = rig_channels(run, params, chain)
-            lv = np.where(s[:, 1] > 0, s[:, 0] / np.where(s[:, 1] > 0, s[:, 1], 1), 0.0)
-            lv_peaks = peaks(lv)
-            big = lv_peaks[lv[lv_peaks] > 0.3 * lv.max()]
-            width = pulse_duration_s(t, s[:, 0], 0.5)
-            print(
-                f"   {label}: peak L {s[:, 0].max():.1f} N, L pulse {1e3 * width:.1f} ms, "
-                f"decel {s[:, 2].max() / G:+.2f} g, accel {s[:, 2].min() / G:+.2f} g, "
-                f"L/V peaks > 30 % of max at {np.round(1e3 * t[big], 0)} ms: "
-                f"{np.round(lv[big], 2)}; V min {s[:, 1].min():.1f} N at "
-                f"{1e3 * t[np.argmin(s[:, 1])]:.0f} ms"
+        top = variant.actuator_max_force_n
+        for force in sorted({low, high, min(high + 10.0, top), top}):
+            rig_case(variant, force, contact)
+    # The approach speed's sensitivity to the start offset (a choice) and friction (App. B:
+    # 0.3-0.52), at 45 N (1.5x the rigid limit) and 80 N (just above the elastic one).
+    print("start offset/friction: approach speed, peak L, deceleration at contact, pause, period")
+    for contact, force in (("rigid", 45.0), ("elastic", 80.0)):
+        cells = []
+        for offset, mu in ((o, f) for o in (0.5e-3, 1.5e-3, 2.0e-3) for f in (0.3, 0.52)):
+            changed = dataclasses.replace(
+                params, initial_lateral_offset_m=offset, friction_coefficient=mu
             )
+            run = held_step_run(changed, force, contact)
+            rows = rig_rows(run, changed, PHASE_TWO)
+            approach = np.max(-run.state[run.time_s <= run.outcome.flange_contact_s, 1])
+            s = summarize(rows, "right", wheel_lv_limit=None)
+            pause = s["flange_contact_pause_ms"]
+            contact_t = rows["t_s"][rows["right_flange_contact"]]
+            cells.append(
+                f"{1e3 * offset:.1f} mm/{mu}: {1e3 * approach:.0f} mm/s, L "
+                f"{s['peak_lateral_force_n']:.0f} N, {s['peak_lateral_decel_g']:+.2f} g, pause "
+                f"{_ms(None if pause is None else pause / 1e3)} ms, contact "
+                f"{_ms(contact_t[-1] - contact_t[0])} ms"
+            )
+        print(f"{contact} {force:.0f} N: " + "; ".join(cells))
 
 
 def outcome_map(params_name: str = "scale_rig") -> None:
     params = load_parameters(params_name)
     forces = (20.0, 30.0, 40.0, 50.0, 60.0, 75.0, 90.0)
     holds = (0.05, 0.1, 0.2, 0.4)
-    for angle in (-3.0, 0.0, 3.0):
+    for contact, angle in ((c, a) for c in ("elastic", "rigid") for a in (-3.0, 0.0, 3.0)):
         scenarios = []
         for force in forces:
             for hold in holds:
                 test = process_b_test(params, force, hold)
                 scenarios.append(Scenario(
                     force=test.force, duration_s=1.2, process="B",
-                    angle_of_attack_rad=math.radians(angle),
+                    angle_of_attack_rad=math.radians(angle), contact_model=contact,
                     initial_lateral_m=test.initial_lateral_offset_m, sample_rate_hz=1000.0,
                 ))  # fmt: skip
         runs = simulate_ensemble(scenarios, params)
-        print(f"angle of attack {angle:+.0f} deg (rows force N, columns hold s {holds}):")
+        print(
+            f"{contact}, angle of attack {angle:+.0f} deg (rows force N, columns hold s {holds}):"
+        )
         for i, force in enumerate(forces):
             cells = [runs[i * len(holds) + j] for j in range(len(holds))]
             print(f"  {force:5.0f} " + " ".join(
@@ -283,10 +374,10 @@ def yaw_ramp() -> None:
         limit = float(quasisteady.derailment_limit(model, angle).wheel_lv_limit[0])
         run = simulate(Scenario(force=ramp(-rate, target="wheelset"), duration_s=2.5,
                                 process="B", angle_of_attack_rad=angle, initial_lateral_m=0.0,
-                                sample_rate_hz=1000.0), params)  # fmt: skip
+                                sample_rate_hz=1000.0, contact_model="rigid"), params)  # fmt: skip
         peak = run.wheel_lv[run.time_s < run.outcome.derailment_s, 1].max()
         print(
-            f"angle of attack {1e3 * angle:4.0f} mrad: {run.outcome.outcome}, derailed at "
+            f"rigid, angle of attack {1e3 * angle:4.0f} mrad: {run.outcome.outcome}, derailed at "
             f"{run.outcome.derailment_s:.3f} s; peak wheel L/V {peak:.3f} vs quasisteady "
             f"{limit:.3f} ({100 * (peak / limit - 1):+.1f} %)"
         )
@@ -300,8 +391,10 @@ def _alarm_matrix():
 
 
 def _matrix_runs(params, requests, **numerics):
+    """The matrix's runs on the elastic contact model (the blocks of its section)."""
     from wheelclimb_sim.rig.runs import scenario_for
 
+    numerics = {"contact_model": "elastic", **numerics}
     scenarios = [dataclasses.replace(scenario_for(r, params), **numerics) for _, r in requests]
     return simulate_ensemble(scenarios, params)
 
@@ -407,7 +500,8 @@ def sensitivity() -> None:
         variants.append((f"restitution {e:g}", {"contact_restitution": e}))
     variants.append(("stop stiffness 1e5", {"hold_stop_stiffness_npm": 1e5}))
     test = process_b_test(base, 60.0, 0.1)
-    scenario = Scenario(force=test.force, duration_s=1.0, process="B", sample_rate_hz=4000.0)
+    scenario = Scenario(force=test.force, duration_s=1.0, process="B", sample_rate_hz=4000.0,
+                        contact_model="elastic")  # fmt: skip
     for label, changes in variants:
         run = simulate(scenario, dataclasses.replace(base, **changes))
         lateral = run.lateral_force_n[:, 1]

@@ -33,21 +33,29 @@ def test_triangle_pulse_duration_is_half_its_base() -> None:
     assert run_summary.pulse_duration_s(t, -triangle, 0.5) == 0.0
 
 
-def test_pause_at_flange_contact() -> None:
-    # Approach at -0.1 m/s, contact at sample 100, speed below a quarter of it for samples
-    # 104..111 (8 samples: from t[104] to t[112] = 20 ms), then climbing at -0.05 m/s.
+def test_pause_is_the_displacement_held_at_flange_contact_until_the_climb_takes_off() -> None:
+    # Report 3.4.2: flange contact after a 4 mm travel (sample 100), the displacement held there
+    # (a 0.2 mm rebound and return inside), then it runs on at 1 mm per sample from sample 120.
+    # Take-off at 10 % of the travel, 0.4 mm past the contact: reached 0.4 samples after sample
+    # 120, so the pause is 20.4 samples = 51 ms.
     n = 200
     t = np.arange(n) * DT_S
-    v = np.full(n, -0.1)
-    v[102:104] = -0.03
-    v[104:112] = -0.001
-    v[112:] = -0.05
+    toward = np.empty(n)
+    toward[:100] = np.linspace(0.0, 4.0e-3, 101)[:100]
+    toward[100:121] = 4.0e-3 - 0.2e-3 * np.sin(np.pi * np.arange(21) / 20)
+    toward[121:] = 4.0e-3 + 1.0e-3 * np.arange(1, n - 120)
     contact = np.arange(n) >= 100
-    assert run_summary.flange_contact_pause_s(t, v, contact) == pytest.approx(0.020, abs=1e-12)
-    assert math.isnan(run_summary.flange_contact_pause_s(t, v, np.zeros(n, dtype=bool)))
-    # Slowing to 30 % of the approach speed only is no pause.
-    v[104:112] = -0.03
-    assert run_summary.flange_contact_pause_s(t, v, contact) == 0.0
+    pause = run_summary.flange_contact_pause_s(t, toward, contact)
+    assert pause == pytest.approx(20.4 * DT_S, abs=1e-12)
+    # A take-off margin of 20 % (0.8 mm) is reached 0.8 samples after sample 120.
+    assert run_summary.flange_contact_pause_s(t, toward, contact, 0.2) == pytest.approx(
+        20.8 * DT_S, abs=1e-12
+    )
+    # No flange contact, contact from the start, or a wheelset that stays at the flange: no pause.
+    assert math.isnan(run_summary.flange_contact_pause_s(t, toward, np.zeros(n, dtype=bool)))
+    assert math.isnan(run_summary.flange_contact_pause_s(t, toward, np.ones(n, dtype=bool)))
+    toward[121:] = 4.0e-3 + 0.1e-3  # pressed 0.1 mm into the flange's give, no climb
+    assert math.isnan(run_summary.flange_contact_pause_s(t, toward, contact))
 
 
 def test_summarize_picks_the_figures() -> None:

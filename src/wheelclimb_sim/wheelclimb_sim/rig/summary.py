@@ -8,13 +8,18 @@ Definitions (report section in brackets; "climbing wheel" is the run's climbing 
   track| (truth).
 - ``peak_wheel_lv``, ``peak_axle_lv``, ``peak_lateral_force_n``: largest measured climbing-wheel
   L/V, axle L/V and climbing-wheel lateral force L (3.4.2, Figs 3.13, 3.17).
-- ``lateral_force_pulse_s``: duration of the climbing wheel's lateral-force pulse, the
-  contiguous time around its peak above half the peak (the 50 % level of the JNR duration, 4.1);
-  crossings interpolated linearly between samples (3.4.2: "about 40 msec").
-- ``flange_contact_pause_ms``: the pause at flange contact (3.4.2: "about 22 msec"): after the
-  first flange contact of the climbing wheel, the first contiguous time during which the lateral
-  speed stays below a quarter of the approach speed (the largest speed in the 50 ms before that
-  contact; truth); 0 if it never slows that much, null without flange contact.
+- ``lateral_force_pulse_s``: width of the climbing wheel's lateral-force pulse, the contiguous
+  time around its peak above half the peak (the 50 % level of the JNR duration, 4.1); crossings
+  interpolated linearly between samples. The report's "about 40 msec" pulse (3.4.2) is "the
+  period that the wheel is in flange contact": compare it with ``flange_contact_s``.
+- ``flange_contact_pause_ms``: the pause at flange contact (3.4.2: the wheelset "makes flange
+  contact on the right rail, where it pauses for about 22 msec. After the wheel has climbed the
+  rail, lateral displacement increases rapidly"): from the climbing wheel's first flange contact
+  until its lateral displacement relative to the track runs past its value at that contact,
+  toward the climbing rail, by ``TAKEOFF_FRACTION`` of the travel from the run's start to that
+  contact (truth; crossing interpolated). Rebounds and ringing on the flange stay inside the
+  pause. Null without flange contact, for a run that starts in it, and when the displacement
+  never runs past (the wheelset stays at the flange or returns: no climb took off).
 - ``peak_lateral_decel_g``: most negative measured lateral acceleration toward the climbing
   rail, in g (3.4.2, Fig 3.16: "about -0.2 g").
 - ``min_axle_speed_ratio``: smallest Omega / (V / r0) (3.3.2: drops ~3 % in flange contact).
@@ -36,8 +41,10 @@ import numpy as np
 
 STANDARD_GRAVITY_MPS2 = 9.80665
 PULSE_LEVEL = 0.5  # of the peak: pulse duration (as the JNR criterion's 50 % level)
-PAUSE_SPEED_FRACTION = 0.25  # of the approach speed: "paused"
-APPROACH_WINDOW_S = 0.05  # before the first flange contact: the approach speed
+# Of the travel to flange contact (3.7 mm on the rig): a run past the contact displacement by
+# 10 % of it is the take-off; it exceeds the flange's elastic give at the rig's forces (rail 8.9e5
+# N/m: 0.2 mm at 200 N) and the 75 deg face's lateral extent (0.06 mm).
+TAKEOFF_FRACTION = 0.1
 
 
 def _crossing_time(t: np.ndarray, y: np.ndarray, i: int, level: float) -> float:
@@ -69,23 +76,26 @@ def pulse_duration_s(t_s: np.ndarray, signal: np.ndarray, level_fraction: float)
 
 
 def flange_contact_pause_s(
-    t_s: np.ndarray, lateral_velocity_mps: np.ndarray, in_contact: np.ndarray
+    t_s: np.ndarray,
+    toward_m: np.ndarray,
+    in_contact: np.ndarray,
+    takeoff_fraction: float = TAKEOFF_FRACTION,
 ) -> float:
-    """The pause at the first flange contact (see the module docstring); NaN without contact."""
+    """The pause at the first flange contact (see the module docstring); ``toward_m`` is the
+    lateral displacement relative to the track, positive toward the climbing rail."""
     contact = np.flatnonzero(in_contact)
-    if contact.size == 0:
+    if contact.size == 0 or contact[0] == 0:
         return math.nan
     first = int(contact[0])
-    speed = np.abs(lateral_velocity_mps)
-    approach = (t_s >= t_s[first] - APPROACH_WINDOW_S) & (t_s <= t_s[first])
-    slow = speed[first:] < PAUSE_SPEED_FRACTION * float(np.max(speed[approach]))
-    starts = np.flatnonzero(slow)
-    if starts.size == 0:
-        return 0.0
-    begin = int(starts[0])
-    resumed = np.flatnonzero(~slow[begin:])
-    end = begin + int(resumed[0]) if resumed.size else slow.size - 1
-    return float(t_s[first + end] - t_s[first + begin])
+    travel = float(toward_m[first] - toward_m[0])
+    if not travel > 0.0:
+        return math.nan
+    level = float(toward_m[first]) + takeoff_fraction * travel
+    past = np.flatnonzero(toward_m[first:] > level)
+    if past.size == 0:
+        return math.nan
+    i = first + int(past[0]) - 1
+    return _crossing_time(t_s, toward_m, i, level) - float(t_s[first])
 
 
 def summarize(
@@ -116,8 +126,7 @@ def summarize(
         "peak_axle_lv": float(np.max(rows["axle_lv"])),
         "peak_lateral_force_n": float(np.max(rows["lateral_n"])),
         "lateral_force_pulse_s": pulse_duration_s(t, np.asarray(rows["lateral_n"]), PULSE_LEVEL),
-        "flange_contact_pause_ms": 1e3
-        * flange_contact_pause_s(t, np.asarray(rows["true_lateral_velocity_mps"]), in_contact),
+        "flange_contact_pause_ms": 1e3 * flange_contact_pause_s(t, toward * relative, in_contact),
         "peak_lateral_decel_g": float(np.min(toward * np.asarray(rows["lateral_accel_mps2"])))
         / STANDARD_GRAVITY_MPS2,
         "min_axle_speed_ratio": float(np.min(rows["axle_speed_ratio"])),
