@@ -399,31 +399,67 @@ def _matrix_runs(params, requests, **numerics):
     return simulate_ensemble(scenarios, params)
 
 
+#: A run still rattling at its end: a wheel lost contact within this last part of the run.
+RATTLE_WINDOW_S = 0.25
+
+
+def _rattling_at_end(run) -> bool:
+    end = run.scenario.duration_s - RATTLE_WINDOW_S
+    return any(t > end for _, t in run.outcome.contact_loss_s)
+
+
 def converged_truth() -> None:
-    """Issue 11: outcome classes and peak lateral displacement of the 540-run matrix at the
-    default contact tables and tolerance, with the tables' steps halved, with rtol / 10."""
+    """Issue 11: outcome classes and peak lateral displacement of the 540-run matrix with the
+    elastic contact at the default tables and tolerance, with the tables' steps halved, with
+    rtol / 10; the runs that change at half steps again at quarter steps. Each changed run shows
+    when its flange contact first passed the maximum-angle point (s) and whether a wheel still
+    lost contact in the run's last RATTLE_WINDOW_S (R: it rattles in flange contact to the end)."""
     params = load_parameters("scale_rig")
     requests, truth_class = _alarm_matrix()
-    base = _matrix_runs(params, requests)
-    classes = [truth_class.get(r.outcome.outcome, r.outcome.outcome) for r in base]
+
+    def classes_of(runs):
+        return [truth_class.get(r.outcome.outcome, r.outcome.outcome) for r in runs]
+
+    def tag(run):
+        passed = run.outcome.max_angle_passed_s
+        when = "-" if np.isnan(passed) else f"{passed:.3f}"
+        return f"{when}{' R' if _rattling_at_end(run) else ''}"
+
+    base = _matrix_runs(params, requests, contact_model="elastic")
+    classes = classes_of(base)
     peak = np.array([np.abs(r.lateral_displacement_m).max() for r in base])
     counts = {c: classes.count(c) for c in sorted(set(classes))}
-    print(f"540-run rig matrix, elastic contact, default tables and rtol: {counts}")
+    rattling = sum(_rattling_at_end(r) for r in base)
+    print(f"540-run rig matrix, elastic contact, default tables and rtol: {counts}; "
+          f"{rattling} runs still rattling in their last {RATTLE_WINDOW_S} s")  # fmt: skip
     for label, numerics in (
         ("contact tables' steps halved", {"contact_step_scale": 0.5}),
         ("rtol tightened tenfold (1e-7)", {"rtol": 1e-7}),
     ):
-        runs = _matrix_runs(params, requests, **numerics)
-        other = [truth_class.get(r.outcome.outcome, r.outcome.outcome) for r in runs]
+        runs = _matrix_runs(params, requests, contact_model="elastic", **numerics)
+        other = classes_of(runs)
         changed = [i for i, (a, b) in enumerate(zip(classes, other, strict=True)) if a != b]
-        moved = np.array([np.abs(r.lateral_displacement_m).max() for r in runs]) / peak - 1.0
+        moved = np.abs(np.array([np.abs(r.lateral_displacement_m).max() for r in runs]) / peak - 1)
+        kept = np.delete(moved, changed)
         print(
             f"  {label}: {len(changed)} of {len(base)} runs change class "
             f"({100 * len(changed) / len(base):.2f} %), peak |y| moves by at most "
-            f"{100 * np.abs(moved).max():.3f} % (median {100 * np.median(np.abs(moved)):.4f} %)"
+            f"{100 * moved.max():.3f} % (median {100 * np.median(moved):.4f} %; "
+            f"{100 * kept.max():.3f} % and {100 * np.median(kept):.4f} % over the others)"
         )
-        for i in changed[:6]:
-            print(f"    {requests[i][0]}: {classes[i]} -> {other[i]}")
+        quarter = {}
+        if "contact_step_scale" in numerics and changed:
+            subset = [requests[i] for i in changed]
+            extra = _matrix_runs(params, subset, contact_model="elastic", contact_step_scale=0.25)
+            quarter = dict(zip(changed, extra, strict=True))
+            agree = sum(classes_of([quarter[i]])[0] == other[i] for i in changed)
+            print(f"    at quarter steps {agree} of these {len(changed)} keep the half-step class")
+        for i in changed:
+            row = f"    {requests[i][0]}: {classes[i]} ({tag(base[i])})"
+            row += f" -> {other[i]} ({tag(runs[i])})"
+            if i in quarter:
+                row += f", x0.25 {classes_of([quarter[i]])[0]} ({tag(quarter[i])})"
+            print(row)
 
 
 def velocity_peaks(t_s: np.ndarray, speed_mps: np.ndarray, end_s: float) -> int:

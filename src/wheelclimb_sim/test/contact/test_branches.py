@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 from cone_pair import LAMBDA, cone_on_crown
 from wheelclimb_sim.contact import branches as cb
-from wheelclimb_sim.contact.geometry import builtin_geometry
+from wheelclimb_sim.contact.geometry import GapSolver, builtin_geometry
 
 
 @pytest.fixture(scope="module")
@@ -84,6 +84,32 @@ def test_flange_branch_rises_to_the_face_angle_and_falls_on_the_tip(full):
     assert wheel_y[peak] > full.flange_max_angle_wheel_y_m - 0.5e-3  # the face, not the tip
     near_apex = np.abs(wheel_y - full.flange_tip_wheel_y_m) < 1e-3
     assert near_apex.any() and np.all(np.abs(angle[near_apex]) < math.radians(10.0))
+
+
+def test_flange_point_near_the_maximum_angle_point_is_the_direct_solves():
+    # The 'passed the maximum-angle point' event reads the flange point's wheel coordinate from
+    # the table. Reference: the direct least-gap search on every wheel sample (GapSolver, four
+    # times the table's density, no interpolation) on the rig's climbing (right) wheel, over the
+    # (y_rel, roll) patch of its flange climb. Where the point is within 30 um of the face's end
+    # the table's error stays below a quarter of the kink's jump across one cell (20 um: the
+    # coordinate's slope falls from 1 on the face to R_tip / (R_tip + R_corner) = 0.6 on the tip
+    # arc, 0.4 x 100 um along y plus 35 um/mrad x 1.4 mrad along roll, over 4), its median below
+    # the 5 um the table's wheel samples lie apart on the face: far below the 40-115 um by which
+    # climbs at different table steps differ (validation.md, "Converged truth").
+    table = cb.builtin_branches("scale_rig")
+    solver = GapSolver(table.pair)
+    y = np.linspace(-2.6e-3, -1.2e-3, 57)
+    roll = np.linspace(-0.014, 0.002, 17)
+    direct = np.array(
+        [[solver.contact(1, a, b, table.split_wheel_y_m).wheel_local_y_m for b in roll] for a in y]
+    )
+    near = np.abs(direct - table.flange_max_angle_wheel_y_m) < 30e-6
+    assert near.sum() > 20  # the patch holds the face's end
+    grid_y, grid_roll = np.meshgrid(y, roll, indexing="ij")
+    found = table.evaluate(grid_y, grid_roll, 1).wheel_local_y_m[..., cb.FLANGE]
+    error = np.abs(found - direct)[near]
+    assert np.max(error) < 20e-6
+    assert np.median(error) < 5e-6
 
 
 def test_gap_slopes_are_the_tables_derivatives(full):
