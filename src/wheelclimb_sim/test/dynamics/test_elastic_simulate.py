@@ -13,8 +13,10 @@ import math
 
 import numpy as np
 import pytest
+from scipy import optimize
 from scipy.integrate import solve_ivp
 from wheelclimb_sim.dynamics import elastic_equations as eq
+from wheelclimb_sim.dynamics import elastic_model
 from wheelclimb_sim.dynamics import equations_of_motion as eom
 from wheelclimb_sim.dynamics import simulate as sim
 from wheelclimb_sim.dynamics.excitation import process_b_test, step
@@ -283,3 +285,28 @@ def test_outcomes_on_the_resolved_flange():
     assert o.outcome == "complete" and o.climbing_side == "right"
     assert o.flange_contact_s < o.max_angle_passed_s < o.derailment_s
     assert derailing.final_time_s == pytest.approx(o.derailment_s, abs=1e-9)
+
+
+def test_static_equilibrium_is_judged_by_its_residual(monkeypatch):
+    # Powell's hybrid method can stop short of its xtol ("not making good progress") at a root it
+    # already holds to rounding (the rig at half table steps: residual 1e-14): the start is
+    # accepted on its residual (< 1e-8 of the axle load) whatever the solver's flag; a point
+    # that is no equilibrium (the solver's guess returned as it is) is refused.
+    scenario = rest(RIG, 0.01)
+    model, args = sim._prepared(scenario, RIG)
+    reference = sim._settings(scenario, RIG, model, args)[0]
+
+    def flagged(*a, **kw):
+        solution = optimize.root(*a, **kw)
+        solution.success = False
+        return solution
+
+    monkeypatch.setattr(elastic_model, "root", flagged)
+    np.testing.assert_allclose(sim._settings(scenario, RIG, model, args)[0], reference, atol=1e-12)
+
+    def stuck(fun, guess, **kw):
+        return optimize.OptimizeResult(x=guess, success=False, message="stuck")
+
+    monkeypatch.setattr(elastic_model, "root", stuck)
+    with pytest.raises(ValueError, match="no static equilibrium"):
+        sim._settings(scenario, RIG, model, args)

@@ -136,7 +136,9 @@ def initial_state(
         return weights * dxdt[[k + 1 for k in _FREE]]
 
     solution = root(residual, guess, method="hybr", options={"xtol": 1e-12})
-    if not solution.success or np.max(np.abs(residual(solution.x))) > 1e-8:
+    # The residual decides: hybr may stop short of its xtol ("not making good progress") at a
+    # root it already holds to rounding (fine tables: residual 1e-14).
+    if not np.all(np.abs(residual(solution.x)) <= 1e-8):  # NaN fails too
         raise ValueError(
             f"no static equilibrium of the elastic contact: {solution.message} "
             f"(residual {residual(solution.x)})"
