@@ -119,7 +119,8 @@ def test_gap_slopes_are_the_tables_derivatives(full):
     # where a branch point passes the tread/flange split or a profile's arc ends).
     rng = np.random.default_rng(3)
     for side in (0, 1):
-        iy, ir = rng.integers(5, full.y_grid_m.size - 5, 30), rng.integers(5, 50, 30)
+        iy = rng.integers(5, full.y_grid_m.size - 5, 30)
+        ir = rng.integers(5, full.roll_grid_rad.size - 5, 30)
         y, roll = full.y_grid_m[iy], full.roll_grid_rad[ir]
         for at_nodes in (True, False):
             h = 1e-10 if at_nodes else 1e-7  # across a C1 (not C2) node: keep h small
