@@ -462,15 +462,23 @@ def converged_truth() -> None:
             print(row)
 
 
-def velocity_peaks(t_s: np.ndarray, speed_mps: np.ndarray, end_s: float) -> int:
-    """Peaks of the true lateral velocity toward the climbing rail (docs/validation.md, "The
-    double peak"): local maxima above 25 % of the run's largest speed before ``end_s``, two
-    counted apart only if the speed between them falls below half the lower one."""
-    inside = t_s <= end_s
-    speed = speed_mps[inside]
-    top = speed.max()
+def velocity_peaks(speed_mps: np.ndarray, end_at_return: bool) -> int | None:
+    """Peaks of the lateral velocity toward the climbing rail (docs/validation.md, "The double
+    peak"): local maxima above 25 % of the run's largest speed, two counted apart only when the
+    speed between them falls below half the lower one. ``end_at_return``: by the report's words
+    (4.6, "in a nonderailment the velocity returns to zero ... with only a single peak"), the
+    count ends at the first return to zero (below 5 % of the largest speed) after the first
+    peak; None when it never returns."""
+    top = speed_mps.max()
     if top <= 0.0:
         return 0
+    speed = speed_mps
+    if end_at_return:
+        start = int(np.argmax(speed_mps > 0.25 * top))
+        back = np.flatnonzero(speed_mps[start:] < 0.05 * top)
+        if back.size == 0:
+            return None
+        speed = speed_mps[: start + back[0] + 1]
     candidates = [k for k in peaks(speed) if speed[k] >= 0.25 * top]
     count, last = 0, None
     for k in candidates:
@@ -480,30 +488,42 @@ def velocity_peaks(t_s: np.ndarray, speed_mps: np.ndarray, end_s: float) -> int:
             count, last = count + 1, k
         elif speed[k] > speed[last]:
             last = k
-    return count
+    return max(count, 1)
 
 
-def double_peak() -> None:
-    """Report 4.6: marginal runs with two lateral-velocity peaks, nonderailments with one, on
-    the 540-run matrix's forced runs (truth: the model's velocity, not the measured one)."""
+def _measured_velocity(run, params) -> np.ndarray:
+    """The true lateral velocity through the rig's 100 Hz Bessel chain (report 3.4.2)."""
+    chain = chain_from_parameters(params, 1, **PHASE_TWO)
+    rows = chain.push(run.time_s, run.state[:, 1:2])[1]
+    return rows[:, 0]
+
+
+def double_peak(contact_model: str = "elastic") -> None:
+    """Report 4.6: peaks of the lateral velocity toward the climbing rail per truth class on
+    the 540-run matrix's forced runs, true and through the 100 Hz chain."""
     params = load_parameters("scale_rig")
     requests, _ = _alarm_matrix()
-    runs = _matrix_runs(params, requests)
-    tally: dict[str, list[int]] = {}
+    runs = _matrix_runs(params, requests, contact_model=contact_model)
+    tally: dict[tuple[str, str, bool], list[int | None]] = {}
     for run in runs:
         outcome = run.outcome.outcome
-        if outcome not in ("nonderailment", "marginal"):
+        if outcome not in ("nonderailment", "marginal", "complete"):
             continue
         sign = -1.0 if (run.outcome.climbing_side or "right") == "right" else 1.0
-        end = run.final_time_s
-        tally.setdefault(outcome, []).append(
-            velocity_peaks(run.time_s, sign * run.state[:, 1], end)
-        )
-    for outcome, counts in sorted(tally.items()):
-        counts_arr = np.array(counts)
+        views = (("true", run.state[:, 1]), ("100 Hz", _measured_velocity(run, params)))
+        for view, speed in views:
+            for rule in (False, True):
+                counts = tally.setdefault((outcome, view, rule), [])
+                counts.append(velocity_peaks(sign * speed, end_at_return=rule))
+    print(f"{contact_model} contact; peaks of the lateral velocity toward the climbing rail")
+    for (outcome, view, rule), counts in sorted(tally.items()):
+        n = len(counts)
+        label = f"{outcome} ({view}, {'to the return' if rule else 'whole run'})"
+        share = {k: sum(c == k for c in counts) / n for k in (1, 2, None)}
+        more = sum(c is not None and c > 2 for c in counts) / n
         print(
-            f"{outcome}: {counts_arr.size} runs; one peak {np.mean(counts_arr == 1):.0%}, two "
-            f"{np.mean(counts_arr == 2):.0%}, more {np.mean(counts_arr > 2):.0%}"
+            f"  {label:>42}: {n} runs; one peak {share[1]:.0%}, two "
+            f"{share[2]:.0%}, more {more:.0%}, no return {share[None]:.0%}"
         )
 
 
