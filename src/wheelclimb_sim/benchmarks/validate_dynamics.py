@@ -237,9 +237,11 @@ def rig(params_name: str = "scale_rig") -> None:
 
 
 def outcome_map(params_name: str = "scale_rig") -> None:
+    """Table 4.2: outcomes of both models at -3 / 0 / +3 deg over the actuator's forces (to
+    its limit) and holds, and which of the three outcomes each angle gives."""
     params = load_parameters(params_name)
-    forces = (20.0, 30.0, 40.0, 50.0, 60.0, 75.0, 90.0)
-    holds = (0.05, 0.1, 0.2, 0.4)
+    forces = np.arange(20.0, params.actuator_max_force_n + 1.0, 5.0)
+    holds = (0.05, 0.1, 0.15, 0.2, 0.3, 0.4)
     for contact, angle in ((c, a) for c in ("elastic", "rigid") for a in (-3.0, 0.0, 3.0)):
         scenarios = []
         for force in forces:
@@ -251,14 +253,13 @@ def outcome_map(params_name: str = "scale_rig") -> None:
                     initial_lateral_m=test.initial_lateral_offset_m, sample_rate_hz=1000.0,
                 ))  # fmt: skip
         runs = simulate_ensemble(scenarios, params)
-        print(
-            f"{contact}, angle of attack {angle:+.0f} deg (rows force N, columns hold s {holds}):"
-        )
+        outcomes = [r.outcome.outcome for r in runs]
+        tally = {o: outcomes.count(o) for o in sorted(set(outcomes))}
+        print(f"{contact}, angle of attack {angle:+.0f} deg: {tally} (rows force N, columns hold "
+              f"s {holds})")  # fmt: skip
         for i, force in enumerate(forces):
-            cells = [runs[i * len(holds) + j] for j in range(len(holds))]
-            print(f"  {force:5.0f} " + " ".join(
-                f"{r.outcome.outcome[:12]:>12}/{(r.outcome.climbing_side or '-')[:1]}"
-                for r in cells))  # fmt: skip
+            cells = outcomes[i * len(holds) : (i + 1) * len(holds)]
+            print(f"  {force:5.0f} " + " ".join(f"{o[:12]:>13}" for o in cells))
 
 
 def _ramp_run(params, rate: float, contact: str):
