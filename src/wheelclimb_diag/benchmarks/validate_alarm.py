@@ -27,7 +27,8 @@ warning time from the first CLIMBING or DERAILING alarm to the wheel reaching it
 
 The truth is then checked for convergence in the contact geometry table's step: every run is
 simulated again (truth only) at each of ``--truth-step-factors`` times the pair's default step
-(default half and twice it: 0.05 and 0.2 mm on the rig), and the matrix is printed again over
+(default half and twice it; the rigid geometry table's step, 0.05 and 0.2 mm on the rig, or the
+elastic branch tables' step scale), and the matrix is printed again over
 the runs whose truth is the same at every step.
 """
 
@@ -84,6 +85,7 @@ def first_warning_s(transitions: list[Transition]) -> float:
 
 
 def main() -> None:
+    from wheelclimb_sim.contact import CONTACT_MODELS, DEFAULT_CONTACT_MODEL
     from wheelclimb_sim.parameters import load_parameters
     from wheelclimb_sim.rig.runs import run
 
@@ -100,9 +102,14 @@ def main() -> None:
         help="geometry table steps, as factors of the default, the truth is checked at "
         "(none: skip the check)",
     )  # fmt: skip
+    parser.add_argument(
+        "--contact-model", choices=CONTACT_MODELS, default=DEFAULT_CONTACT_MODEL,
+        help="the simulator's contact model, the truth's (default %(default)s)",
+    )  # fmt: skip
     args = parser.parse_args()
     params = load_parameters(args.params)
-    truth_steps_m = checked_steps_m(args.quick, params, args.truth_step_factors)
+    model = args.contact_model
+    truth_changes = step_changes(args.quick, params, model, args.truth_step_factors)
     matrix = {truth: dict.fromkeys(CLASSES, 0) for truth in CLASSES}
     ideal = {truth: dict.fromkeys(CLASSES, 0) for truth in CLASSES}
     undecided = 0
@@ -117,7 +124,7 @@ def main() -> None:
     clock_s = 0.0  # the stream's clock runs on from run to run, as the rig node's
     for index, (label, request) in enumerate(scenarios(args.quick)):
         seed = args.seed + index
-        rig_run = run(request, params, noise=True, seed=seed)
+        rig_run = run(request, params, noise=True, seed=seed, numerics={"contact_model": model})
         t_s, accel = with_rest(
             rig_run.rows, args.rest_s, params.sample_rate_hz,
             params.accelerometer_noise_std_mps2, seed,
@@ -162,7 +169,10 @@ def main() -> None:
                 missed_warnings.append(label)
     elapsed_s = time.perf_counter() - start
     total = sum(sum(row.values()) for row in matrix.values())
-    print(f"{params.name}, {total + undecided} runs in {elapsed_s:.0f} s ({undecided} undecided)")
+    print(
+        f"{params.name}, {model} contact, {total + undecided} runs in {elapsed_s:.0f} s "
+        f"({undecided} undecided)"
+    )
     print_matrix("alarm through the measurement chain", matrix)
     print_matrix("the same peak counter on the true lateral velocity", ideal)
     print(
@@ -184,44 +194,54 @@ def main() -> None:
     print(f"misclassified runs (first {args.list_wrong} of {len(wrong)}):")
     for line in wrong[: args.list_wrong]:
         print(f"    {line}")
-    if truth_steps_m:
-        print_step_convergence(args.quick, params, verdicts, truth_steps_m)
+    if truth_changes:
+        print_step_convergence(args.quick, params, model, verdicts, truth_changes)
 
 
-def checked_steps_m(quick: bool, params, factors: list[float]) -> list[float]:
-    """The table steps of ``factors`` x the default, checked before the study (ValueError)."""
+def step_changes(quick: bool, params, model: str, factors: list[float]) -> list[dict]:
+    """Scenario fields that put the contact tables at ``factors`` x their default steps (the
+    rigid geometry table's step, or the elastic branch tables' step scale), each checked by
+    Scenario before the study (ValueError)."""
     from wheelclimb_sim.dynamics.simulate import geometry_step_m
     from wheelclimb_sim.rig.runs import scenario_for
 
     _, request = next(iter(scenarios(quick)))
-    scenario = scenario_for(request, params)
-    steps = [factor * geometry_step_m(scenario, params) for factor in factors]
-    for step in steps:
-        dataclasses.replace(scenario, geometry_step_m=step)  # Scenario checks the step
-    return steps
+    scenario = dataclasses.replace(scenario_for(request, params), contact_model=model)
+    if model == "elastic":
+        changes = [{"contact_step_scale": factor} for factor in factors]
+    else:
+        default_m = geometry_step_m(scenario, params)
+        changes = [{"geometry_step_m": factor * default_m} for factor in factors]
+    for change in changes:
+        dataclasses.replace(scenario, **change)
+    return changes
 
 
-def step_truths(quick: bool, params, step_m: float) -> list[str]:
-    """The truth class of every run of the study with the geometry table at ``step_m``."""
+def step_truths(quick: bool, params, model: str, change: dict) -> list[str]:
+    """The truth class of every run of the study with the contact tables changed."""
     from wheelclimb_sim.dynamics.simulate import simulate
     from wheelclimb_sim.rig.runs import scenario_for
 
     truths = []
     for _, request in scenarios(quick):
-        scenario = dataclasses.replace(scenario_for(request, params), geometry_step_m=step_m)
+        scenario = scenario_for(request, params)
+        scenario = dataclasses.replace(scenario, contact_model=model, **change)
         outcome = simulate(scenario, params).outcome.outcome
         truths.append(TRUTH_CLASS.get(outcome, outcome))
     return truths
 
 
-def print_step_convergence(quick: bool, params, verdicts, steps_m: list[float]) -> None:
+def print_step_convergence(quick: bool, params, model: str, verdicts, changes: list[dict]) -> None:
     """Truth counts at each table step, and the matrix over the runs whose truth holds at all."""
-    other = {step: step_truths(quick, params, step) for step in steps_m}
+    names = [", ".join(f"{k} {v:g}" for k, v in change.items()) for change in changes]
+    other = {
+        name: step_truths(quick, params, model, c) for name, c in zip(names, changes, strict=True)
+    }
     counts = [("default", [truth for _, truth, _ in verdicts])]
-    counts += [(f"{step * 1e3:g} mm", other[step]) for step in steps_m]
+    counts += list(other.items())
     print("truth against the contact geometry table step (nonderailment / marginal / complete):")
     for name, truths in counts:
-        print(f"  {name:>9}: " + " / ".join(str(truths.count(c)) for c in CLASSES))
+        print(f"  {name:>24}: " + " / ".join(str(truths.count(c)) for c in CLASSES))
     converged = {truth: dict.fromkeys(CLASSES, 0) for truth in CLASSES}
     changed = 0
     for index, truth, verdict in verdicts:
