@@ -17,7 +17,7 @@ import sys
 
 import numpy as np
 from wheelclimb_sim.dynamics.elastic_limit import elastic_limit, ramp_departure_index
-from wheelclimb_sim.dynamics.excitation import process_b_test, ramp, step
+from wheelclimb_sim.dynamics.excitation import misalignment_bump, process_b_test, ramp, step
 from wheelclimb_sim.dynamics.simulate import Scenario, simulate, simulate_ensemble
 from wheelclimb_sim.parameters import load_parameters
 from wheelclimb_sim.rig.measurement_chain import PHASE_ONE, PHASE_TWO, chain_from_parameters
@@ -570,9 +570,11 @@ def sensitivity() -> None:
 
 
 def process_c() -> None:
-    """Report 4.4: yaw free on the soft yaw spring, a 30 N pulse held 0.1 s, 3-11 m/s, 3 s:
-    outcome, the yaw's and the lateral displacement's amplitude over the last second (a limit
-    cycle keeps them), for both contact models."""
+    """Report 4.4: yaw free on the soft yaw spring, 3 s, both contact models. A 30 N pulse held
+    0.1 s at 3-11 m/s: outcome, the yaw's and the lateral displacement's amplitude over the last
+    second (a limit cycle keeps them). No force, a 0.5 mm misalignment bump over 1 m at 3-12
+    m/s, 5 s: the amplitudes 1-2 s and 4-5 s after the start (decay below the linear critical
+    speed, the report's ~6 m/s; a limit cycle above it)."""
     params = load_parameters("scale_rig")
     test = process_b_test(params, 30.0, 0.1)
     for contact in ("elastic", "rigid"):
@@ -580,13 +582,26 @@ def process_c() -> None:
             run = simulate(Scenario(force=test.force, duration_s=3.0, process="C",
                                     forward_speed_mps=speed, sample_rate_hz=1000.0,
                                     contact_model=contact), params)  # fmt: skip
-            last = run.time_s >= run.final_time_s - 1.0
-            print(
-                f"{contact:7s} {speed:4.1f} m/s: {run.outcome.outcome:13s} ended "
-                f"{run.final_time_s:.2f} s; last 1 s: yaw p-p "
-                f"{1e3 * np.ptp(run.yaw_rad[last]):.2f} mrad, y p-p "
-                f"{1e3 * np.ptp(run.lateral_displacement_m[last]):.3f} mm"
-            )
+            last = _amplitudes(run, run.final_time_s - 1.0)
+            print(f"{contact:7s} {speed:4.1f} m/s, 30 N pulse: {run.outcome.outcome:13s} ended "
+                  f"{run.final_time_s:.2f} s; last 1 s: {last}")  # fmt: skip
+        for speed in (3.0, 4.0, 5.0, 6.0, 7.0, 8.0, 10.0, 12.0):
+            run = simulate(Scenario(force=step(0.0, target="wheelset"), duration_s=5.0,
+                                    process="C", forward_speed_mps=speed, sample_rate_hz=500.0,
+                                    contact_model=contact, track=misalignment_bump(0.5e-3, 1.0)),
+                           params)  # fmt: skip
+            print(f"{contact:7s} {speed:4.1f} m/s, no force, bump: {run.outcome.outcome:17s} "
+                  f"ended {run.final_time_s:.2f} s; 1-2 s: {_amplitudes(run, 1.0, 2.0)}; 4-5 s: "
+                  f"{_amplitudes(run, 4.0, 5.0)}")  # fmt: skip
+
+
+def _amplitudes(run, start_s: float, end_s: float = math.inf) -> str:
+    """Peak-to-peak yaw and lateral displacement between two times ("-" past the run's end)."""
+    inside = (run.time_s >= start_s) & (run.time_s <= end_s)
+    if start_s >= run.final_time_s or not inside.any():
+        return "-"
+    return (f"yaw p-p {1e3 * np.ptp(run.yaw_rad[inside]):.2f} mrad, y p-p "
+            f"{1e3 * np.ptp(run.lateral_displacement_m[inside]):.3f} mm")  # fmt: skip
 
 
 if __name__ == "__main__":
