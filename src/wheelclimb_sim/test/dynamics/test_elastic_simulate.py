@@ -310,3 +310,28 @@ def test_static_equilibrium_is_judged_by_its_residual(monkeypatch):
     monkeypatch.setattr(elastic_model, "root", stuck)
     with pytest.raises(ValueError, match="no static equilibrium"):
         sim._settings(scenario, RIG, model, args)
+
+
+def test_the_suspension_stretches_at_the_lateral_load_height():
+    # eq docstring: F_sy = K_y (y_t - y + h_s phi) + B_y (y_t_dot - y_dot + h_s phi_dot), the
+    # spring at the rig's gimbal roll axis (h_s = -r0) moving with the wheelset's point there,
+    # so that its roll moment -h_s F_sy and its lateral force come from one potential. Closed
+    # form to rounding (1e-9 relative).
+    scenario = sim.Scenario(contact_model="elastic", force=step(0.0), duration_s=0.1, process="B")
+    args, x0 = sim.run_inputs(scenario, RIG)
+    h_s = RIG.lateral_load_height_m
+    assert h_s < 0.0
+
+    def suspension_force(changes):
+        x = x0.copy()
+        for index, value in changes.items():
+            x[index] += value
+        outputs, _ = eq.sampled_outputs(np.zeros(1), x[None, :], args)
+        return outputs[0, eom.O_FSY]
+
+    base = suspension_force({})
+    roll, roll_rate = 1e-3, 0.1
+    by_roll = suspension_force({eq.S_ROLL: roll}) - base
+    by_rate = suspension_force({eq.S_VROLL: roll_rate}) - base
+    assert by_roll == pytest.approx(RIG.primary_lateral_stiffness_npm * h_s * roll, rel=1e-9)
+    assert by_rate == pytest.approx(RIG.primary_lateral_damping_nspm * h_s * roll_rate, rel=1e-9)

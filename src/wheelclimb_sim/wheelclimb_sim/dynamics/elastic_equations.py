@@ -8,7 +8,7 @@ its own (deflected) rail; the overlap after the shift ``z - z_rail`` gives its n
 (:mod:`wheelclimb_sim.dynamics.elastic_contact`), its ellipse the creep forces (the Kalker
 tables of the rigid model, creepages of eqs 3.7-3.9 per contact). Balances (REP-103, SI):
 
-    m_w y_ddot   = sum F_y + K_y (y_t - y) + B_y (y_t_dot - y_dot) + s F_a + F_stop
+    m_w y_ddot   = sum F_y + F_sy + s F_a + F_stop
     m_w z_ddot   = sum F_z - F_z0 - K_z (z - z_0) - B_z z_dot                          (3.19)
     I_xx phi_ddot = sum M_x + M_xx0 - K_phi phi - B_phi phi_dot + g I_yy Omega psi_dot (3.20)
                     - h_s (F_sy + s F_a)
@@ -22,9 +22,10 @@ mass m_w, and ``z_0`` the static z of the centred wheelset (the suspension's spr
 exactly ``F_z0`` there, as in the rigid model). ``h_s`` is the height above the axle centre
 where the lateral suspension force F_sy and the applied force reach the wheelset
 (``lateral_load_height_m``: 0 at the journals, eq 3.25's r-bar F_SY; the rig's gimbal roll axis
-through the contact points, App. B). ``F_stop`` is the rig's one-sided lateral stop
-(B.5, 4.4): a spring and damper at the start offset that only pushes. The truck lateral
-equation is WHSET's (eq 3.29).
+through the contact points, App. B); the suspension stretches with that point's lateral motion,
+F_sy = K_y (y_t - y + h_s phi) + B_y (y_t_dot - y_dot + h_s phi_dot). ``F_stop`` is the rig's
+one-sided lateral stop (B.5, 4.4): a spring and damper at the start offset that only pushes.
+The truck lateral equation is WHSET's (eq 3.29).
 """
 
 from __future__ import annotations
@@ -249,7 +250,13 @@ def evaluate(t, x, args, dxdt, out):
             m_yaw += mz
             m_spin += ms
     gyro = p[eom.P_GYRO]
-    f_sy = p[eom.P_KY] * (x[eom.S_YT] - y) + p[eom.P_BY] * (x[eom.S_VYT] - vy)
+    # The suspension's (linkage's) spring and damper act at h_s: they stretch with the lateral
+    # motion of the wheelset's point there, y - h_s phi (a symmetric stiffness with the roll
+    # term below).
+    h_s = p[P_LOAD_HEIGHT]
+    f_sy = p[eom.P_KY] * (x[eom.S_YT] - (y - h_s * roll)) + p[eom.P_BY] * (
+        x[eom.S_VYT] - (vy - h_s * vroll)
+    )
     # The rig's one-sided stop: pushes back once the wheelset passes hold_stop_y.
     stop = 0.0
     if p[P_HOLD_K] > 0.0:
@@ -265,7 +272,7 @@ def evaluate(t, x, args, dxdt, out):
     az = (force_z[0] + force_z[1] - p[eom.P_FZ0] - spring - p[eom.P_BZ] * vz) / mass
     aroll = (
         m_roll + p[eom.P_MXX0] - p[eom.P_KPHI] * roll - p[eom.P_BPHI] * vroll
-        + gyro * p[eom.P_IYY] * omega * psidot - p[P_LOAD_HEIGHT] * lateral_load
+        + gyro * p[eom.P_IYY] * omega * psidot - h_s * lateral_load
     ) / p[eom.P_IXX]  # fmt: skip
     dxdt[eom.S_Y] = vy
     dxdt[eom.S_VY] = ay
