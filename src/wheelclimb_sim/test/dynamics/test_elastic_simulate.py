@@ -221,9 +221,9 @@ def test_rigid_and_elastic_runs_differ_only_in_their_contact():
 
 _RIG_IMPACT = (
     "with the linkage's lateral forces at the gimbal's roll axis (App. B, lateral_load_height_m)"
-    " the creep-driven flange impact at +3 deg (52 mm/s) ends 90 um past the 75 deg face's end"
-    " (marginal); with them at the axle it stopped 59 um short: the face's end is ill-conditioned"
-    " (docs/validation.md, converged truth)"
+    " the creep-driven flange impact at +3 deg (51 mm/s) ends 50-55 um past the 75 deg face's end"
+    " at the default and half table steps (marginal); with them at the axle it stopped 59 um"
+    " short (docs/validation.md, No force, no derailment)"
 )
 
 
