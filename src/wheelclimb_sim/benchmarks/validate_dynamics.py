@@ -348,6 +348,10 @@ def slow_ramp() -> None:
             elastic_ramp(dataclasses.replace(params, lateral_load_height_m=0.0), rate)
         model = quasisteady.model_from_parameters(params, "rigid")
         run = _ramp_run(params, rate, "rigid")
+        if not math.isfinite(run.outcome.max_angle_passed_s):
+            print(f"{name} rigid ramp {rate:g} N/s: {run.outcome.outcome}, never past the "
+                  "maximum-angle point")  # fmt: skip
+            continue
         k = int(np.searchsorted(run.time_s, run.outcome.max_angle_passed_s)) - 1
         wheel, axle = float(run.wheel_lv[k, 1]), float(run.axle_lv[k])
         levers = model.path.evaluate(np.atleast_1d(run.lateral_displacement_m[k]))
@@ -469,7 +473,7 @@ def velocity_peaks(speed_mps: np.ndarray, end_at_return: bool) -> int | None:
     speed between them falls below half the lower one. ``end_at_return``: by the report's words
     (4.6, "in a nonderailment the velocity returns to zero ... with only a single peak"), the
     count ends at the first return to zero (below 5 % of the largest speed) after the first
-    peak; None when it never returns."""
+    peak; None when it never returns. 0: no local maximum (the speed still rising at the end)."""
     top = speed_mps.max()
     if top <= 0.0:
         return 0
@@ -489,7 +493,7 @@ def velocity_peaks(speed_mps: np.ndarray, end_at_return: bool) -> int | None:
             count, last = count + 1, k
         elif speed[k] > speed[last]:
             last = k
-    return max(count, 1)
+    return count
 
 
 def _measured_velocity(run, params) -> np.ndarray:
@@ -520,10 +524,10 @@ def double_peak(contact_model: str = "elastic") -> None:
     for (outcome, view, rule), counts in sorted(tally.items()):
         n = len(counts)
         label = f"{outcome} ({view}, {'to the return' if rule else 'whole run'})"
-        share = {k: sum(c == k for c in counts) / n for k in (1, 2, None)}
+        share = {k: sum(c == k for c in counts) / n for k in (0, 1, 2, None)}
         more = sum(c is not None and c > 2 for c in counts) / n
         print(
-            f"  {label:>42}: {n} runs; one peak {share[1]:.0%}, two "
+            f"  {label:>42}: {n} runs; none {share[0]:.0%}, one peak {share[1]:.0%}, two "
             f"{share[2]:.0%}, more {more:.0%}, no return {share[None]:.0%}"
         )
 

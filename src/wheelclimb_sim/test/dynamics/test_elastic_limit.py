@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import types
 
 import numpy as np
 import pytest
@@ -89,3 +90,12 @@ def test_slow_ramp_derails_at_the_limit_of_its_own_balance(params, rate: float) 
     assert run.axle_lv[k] == pytest.approx(limit.axle_lv, rel=0.05)
     assert run.wheel_lv[k, 1] == pytest.approx(limit.wheel_lv, rel=0.05)
     assert np.all(run.time_s[: k + 1] < run.outcome.derailment_s)
+
+
+def test_a_run_that_never_derails_has_no_departure():
+    # A ramp that stays on its equilibria has not left them: an error, not sample 0.
+    run = types.SimpleNamespace(
+        outcome=types.SimpleNamespace(derailment_s=math.nan, outcome="nonderailment")
+    )
+    with pytest.raises(ValueError, match="never derails"):
+        ramp_departure_index(run)

@@ -18,6 +18,7 @@ unloaded). docs/quasisteady.md, "The limit of the elastic model's own balance".
 from __future__ import annotations
 
 import dataclasses
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -296,7 +297,10 @@ def ramp_departure_index(run) -> int:
     """Sample where a slow ramp's run (a RunResult) leaves its equilibria: the largest net
     lateral contact force toward the climbing rail before the derailment event (past a fold
     the force the contacts carry falls as the wheelset accelerates away; on equilibria that
-    reach the derailment, the last sample before it)."""
+    reach the derailment, the last sample before it). ValueError for a run that never derails:
+    it has not left them."""
+    if not math.isfinite(run.outcome.derailment_s):
+        raise ValueError(f"the run never derails ({run.outcome.outcome}): no departure to find")
     lateral = run.lateral_force_n
     climbing = run.climbing_index
     net = lateral[:, climbing] - lateral[:, 1 - climbing]
