@@ -42,8 +42,9 @@ import numpy as np
 STANDARD_GRAVITY_MPS2 = 9.80665
 PULSE_LEVEL = 0.5  # of the peak: pulse duration (as the JNR criterion's 50 % level)
 # Of the travel to flange contact (3.7 mm on the rig): a run past the contact displacement by
-# 10 % of it is the take-off; it exceeds the flange's elastic give at the rig's forces (rail 8.9e5
-# N/m: 0.2 mm at 200 N) and the 75 deg face's lateral extent (0.06 mm).
+# 10 % of it (0.37 mm) is the take-off; it exceeds the flange's elastic give at the rig's forces
+# (the Hertz flange in series with the rail, 6.8e5 N/m: 0.3 mm at 205 N) and the 75 deg face's
+# lateral extent (0.21 mm), though not by much at the largest forces.
 TAKEOFF_FRACTION = 0.1
 
 
