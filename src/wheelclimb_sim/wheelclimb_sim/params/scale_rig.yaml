@@ -71,4 +71,4 @@ hold_stop_damping_nspm: 3.3e+3      # choice: half critical on the 11.2 kg wheel
 lateral_load_height_m: -0.0914      # App. B: the linkage reaches the wheelset through the gimbal's
                                     # roll bearing, whose axis (the balance's) is colinear with the
                                     # contact points when centred: one rolling radius (91.4 mm)
-                                    # below the axle
+                                    # below the axle (elastic model only; parameters.py)
