@@ -590,23 +590,24 @@ def process_c() -> None:
             print(f"{contact:7s} {speed:4.1f} m/s, 30 N pulse: {run.outcome.outcome:13s} ended "
                   f"{run.final_time_s:.2f} s; last 1 s: {last}")  # fmt: skip
         for speed in (3.0, 4.0, 5.0, 6.0, 7.0, 8.0, 10.0, 12.0):
-            run = simulate(Scenario(force=step(0.0, target="wheelset"), duration_s=5.0,
-                                    process="C", forward_speed_mps=speed, sample_rate_hz=500.0,
-                                    contact_model=contact, track=misalignment_bump(0.5e-3, 1.0)),
-                           params)  # fmt: skip
+            run = simulate(_bump_run(speed, contact), params)
             print(f"{contact:7s} {speed:4.1f} m/s, no force, bump: {run.outcome.outcome:17s} "
                   f"ended {run.final_time_s:.2f} s; 1-2 s: {_amplitudes(run, 1.0, 2.0)}; 4-5 s: "
                   f"{_amplitudes(run, 4.0, 5.0)}")  # fmt: skip
     speeds = (3.0, 4.0, 5.0, 6.0, 7.0, 8.0, 10.0)
     for stiffness in (100.0, 200.0, 400.0):  # the chosen 50 N m/rad has no source (parameters.md)
         stiff = dataclasses.replace(params, primary_yaw_stiffness_nmprad=stiffness)
-        runs = simulate_ensemble([Scenario(
-            force=step(0.0, target="wheelset"), duration_s=5.0, process="C",
-            forward_speed_mps=speed, sample_rate_hz=500.0, contact_model="elastic",
-            track=misalignment_bump(0.5e-3, 1.0)) for speed in speeds], stiff)  # fmt: skip
+        runs = simulate_ensemble([_bump_run(speed, "elastic") for speed in speeds], stiff)
         pairs = zip(speeds, runs, strict=True)
         cells = [f"{speed:g} m/s {_amplitudes(run, 4.0, 5.0)}" for speed, run in pairs]
         print(f"elastic, K_psi {stiffness:g} N m/rad, no force, bump, 4-5 s: " + "; ".join(cells))
+
+
+def _bump_run(speed_mps: float, contact: str) -> Scenario:
+    """Process C, no force, a 0.5 mm misalignment bump over 1 m, 5 s (the critical speed)."""
+    return Scenario(force=step(0.0, target="wheelset"), duration_s=5.0, process="C",
+                    forward_speed_mps=speed_mps, sample_rate_hz=500.0, contact_model=contact,
+                    track=misalignment_bump(0.5e-3, 1.0))  # fmt: skip
 
 
 def _amplitudes(run, start_s: float, end_s: float = math.inf) -> str:

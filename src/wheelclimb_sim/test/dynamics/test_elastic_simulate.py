@@ -201,9 +201,10 @@ def test_rig_stop_holds_the_wheelset_until_the_actuator_pushes():
     assert free.lateral_displacement_m.max() > offset + 3e-4
 
 
-def test_rigid_and_elastic_runs_differ_only_in_their_contact():
+def test_rigid_and_elastic_runs_agree_before_flange_contact():
     # Same scenario, the model named: before any flange contact (a 20 N pulse) both contacts
-    # give about the same lateral motion (the treads' geometry is the same profiles').
+    # give about the same lateral motion (the treads' geometry is the same profiles'; the
+    # elastic model's lateral load at the gimbal's roll axis changes little on the treads).
     test = process_b_test(RIG, 20.0, 0.1)
     base = sim.Scenario(
         contact_model="elastic",
@@ -293,8 +294,7 @@ def test_static_equilibrium_is_judged_by_its_residual(monkeypatch):
     # accepted on its residual (< 1e-8 of the axle load) whatever the solver's flag; a point
     # that is no equilibrium (the solver's guess returned as it is) is refused.
     scenario = rest(RIG, 0.01)
-    model, args = sim._prepared(scenario, RIG)
-    reference = sim._settings(scenario, RIG, model, args)[0]
+    reference = sim.run_inputs(scenario, RIG)[1]
 
     def flagged(*a, **kw):
         solution = optimize.root(*a, **kw)
@@ -302,14 +302,14 @@ def test_static_equilibrium_is_judged_by_its_residual(monkeypatch):
         return solution
 
     monkeypatch.setattr(elastic_model, "root", flagged)
-    np.testing.assert_allclose(sim._settings(scenario, RIG, model, args)[0], reference, atol=1e-12)
+    np.testing.assert_allclose(sim.run_inputs(scenario, RIG)[1], reference, atol=1e-12)
 
     def stuck(fun, guess, **kw):
         return optimize.OptimizeResult(x=guess, success=False, message="stuck")
 
     monkeypatch.setattr(elastic_model, "root", stuck)
     with pytest.raises(ValueError, match="no static equilibrium"):
-        sim._settings(scenario, RIG, model, args)
+        sim.run_inputs(scenario, RIG)
 
 
 def test_the_suspension_stretches_at_the_lateral_load_height():

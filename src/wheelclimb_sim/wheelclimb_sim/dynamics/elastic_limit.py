@@ -63,8 +63,8 @@ class ElasticLimit:
     "climb" (the climbing wheel's tread: the report's two-point contact, eq 2.3), "tip" (the
     other wheel: the wheelset pivots about the climbing rail), "none".
     ``wheel_lift_load_factor`` is where the other wheel first unloads (NaN: never). Path
-    arrays are per equilibrium, in order of the arclength; ``normal_force_n`` is (point, left
-    tread, left flange, right tread, right flange).
+    arrays are per equilibrium, in order of the arclength; ``normal_force_n`` has one row per
+    equilibrium and the columns left tread, left flange, right tread, right flange.
     """
 
     load_factor: float
