@@ -10,6 +10,8 @@ import types
 import numpy as np
 import pytest
 from wheelclimb_sim.contact.branches import builtin_branches
+from wheelclimb_sim.dynamics import elastic_equations as eq
+from wheelclimb_sim.dynamics import equations_of_motion as eom
 from wheelclimb_sim.dynamics import simulate as sim
 from wheelclimb_sim.dynamics.elastic_limit import elastic_limit, ramp_departure_index
 from wheelclimb_sim.dynamics.excitation import ramp
@@ -99,3 +101,36 @@ def test_a_run_that_never_derails_has_no_departure():
     )
     with pytest.raises(ValueError, match="never derails"):
         ramp_departure_index(run)
+
+
+def _tables_ending_at(monkeypatch, edge_m: float) -> None:
+    """Contact tables that end at |y| = edge_m: beyond it the right-hand side is NaN, as
+    evaluate gives for a state it cannot read the tables at."""
+    evaluate = eq.evaluate
+
+    def ending(t, x, args, dxdt, out):
+        evaluate(t, x, args, dxdt, out)
+        if abs(x[eom.S_Y]) > edge_m:
+            dxdt[:] = np.nan
+
+    monkeypatch.setattr(eq, "evaluate", ending)
+
+
+def test_a_step_past_the_tables_edge_is_halved(rig_limit, monkeypatch) -> None:
+    # Tables ending at the rig's 4 mm stop (the outcome derails there anyway): the path to the
+    # fold (y ~ 2.2 mm) stays inside, but with coarse steps (max_step 1) a corrector overshoots
+    # past 4 mm. Halving the step reaches the same fold as the default steps do, within 0.2 %
+    # (the coarse step's resolution of the fold, the unpatched runs of max_step 1 and 0.2).
+    _tables_ending_at(monkeypatch, RIG.stop_lateral_displacement_m)
+    coarse = elastic_limit(RIG, max_step=1.0)
+    assert coarse.end == "fold" and coarse.mode == "climb"
+    assert coarse.load_factor == pytest.approx(rig_limit.load_factor, rel=2e-3)
+    assert np.all(np.abs(coarse.lateral_m) <= RIG.stop_lateral_displacement_m)
+
+
+def test_tables_that_end_before_the_limit_stall_the_path_clearly(monkeypatch) -> None:
+    # Tables ending at 1.5 mm, inside the flangeway (flange contact at 2.17 mm): no step passes
+    # the edge, the step is halved to its floor and the error says where and why.
+    _tables_ending_at(monkeypatch, 1.5e-3)
+    with pytest.raises(ValueError, match=r"stalls at F / F_z0 .*not finite there"):
+        elastic_limit(RIG)

@@ -42,6 +42,7 @@ _BALANCE = (
 RESIDUAL_TOL = 1e-10  # balances in units of the axle load
 MAX_NEWTON = 12
 MAX_STEPS = 4000
+MIN_STEP = 1e-9  # the smallest continuation step, a fraction of ``max_step``
 FD_STEP = 1e-7  # forward-difference step of the Jacobian, scaled units
 SETTLE_S = 2.0  # a yawed wheelset's run without force before the path starts (rig: ~0.3 s)
 _VELOCITIES = (
@@ -82,6 +83,11 @@ class ElasticLimit:
     wheel_lv_path: np.ndarray
 
 
+class _NotFiniteError(ValueError):
+    """The right-hand side is not finite at the state (off the contact tables, or a diverged
+    Newton iterate: elastic_equations.evaluate)."""
+
+
 class _Balance:
     """The static residual of the elastic right-hand side at a lateral force, scaled."""
 
@@ -119,7 +125,7 @@ class _Balance:
     def residual(self, w: np.ndarray) -> np.ndarray:
         eq.evaluate(0.0, self.state(w), self.args, self.dxdt, self.out)
         if not np.all(np.isfinite(self.dxdt)):
-            raise ValueError("the static balance left the contact tables")
+            raise _NotFiniteError("the static balance left the contact tables")
         return self.weights * self.dxdt[list(_BALANCE)]
 
     def jacobian(self, w: np.ndarray, g: np.ndarray) -> np.ndarray:
@@ -167,6 +173,17 @@ def _newton(balance: _Balance, w: np.ndarray, extra) -> tuple[np.ndarray, bool]:
     return w, bool(np.max(np.abs(g)) < RESIDUAL_TOL)
 
 
+def _corrected(balance: _Balance, w: np.ndarray, tangent: np.ndarray, ds: float):
+    """Keller's step: the predictor ``w + ds tangent`` corrected by Newton on the balance and
+    the arclength equation. The equilibrium and "", or None and why not."""
+    predicted = w + ds * tangent
+    try:
+        w_new, ok = _newton(balance, predicted, lambda v: (tangent @ (v - predicted), tangent))
+    except _NotFiniteError:
+        return None, "the right-hand side is not finite there (off the contact tables)"
+    return (w_new, "") if ok else (None, "Newton does not converge")
+
+
 def _tangent(balance: _Balance, w: np.ndarray, previous: np.ndarray) -> np.ndarray:
     jac = balance.jacobian(w, balance.residual(w))
     tangent = np.linalg.solve(np.vstack([jac, previous]), np.append(np.zeros(jac.shape[0]), 1.0))
@@ -187,8 +204,9 @@ def elastic_limit(
     may be unstable: the spin creep's negative lateral stiffness). A yawed wheelset has no
     equilibrium on the treads without force (its lateral creep takes it to a flange), so it is
     first let settle for ``SETTLE_S`` in a run without force, and the path starts from there
-    toward larger force. Raises ValueError when the equilibria end before a limit (the contact
-    tables' edge, the continuation stalls, or the actuator's largest force is reached first).
+    toward larger force. A step whose Newton fails or leaves the contact tables is halved.
+    Raises ValueError when the equilibria end before a limit (no step down to ``MIN_STEP``
+    succeeds, or the actuator's largest force is reached first).
     """
     scenario = Scenario(
         force=ramp(0.0, target="wheelset"), duration_s=1.0, process="B",
@@ -221,12 +239,14 @@ def elastic_limit(
     largest = params.actuator_max_force_n / params.axle_load_n
     loaded = UNLOADED_FRACTION * params.axle_load_n
     for _ in range(MAX_STEPS):
-        predicted = w + ds * tangent
-        w_new, ok = _newton(balance, predicted, lambda v, t=tangent, q=predicted: (t @ (v - q), t))
-        if not ok:
+        w_new, failure = _corrected(balance, w, tangent, ds)
+        if w_new is None:  # halve the step, down to MIN_STEP
             ds *= 0.5
-            if ds < 1e-9 * max_step:
-                raise ValueError("the continuation of the static equilibria stalled")
+            if ds < MIN_STEP * max_step:
+                raise ValueError(
+                    f"the continuation of the static equilibria stalls at F / F_z0 {w[-1]:.4g} "
+                    f"(y {balance.state(w)[eom.S_Y]:.4g} m): {failure} down to a step of {ds:.1e}"
+                )
             continue
         tangent = _tangent(balance, w_new, tangent)
         w = w_new
