@@ -11,6 +11,7 @@ import numpy as np
 import pytest
 from wheelclimb_sim.contact.branches import builtin_branches
 from wheelclimb_sim.dynamics import elastic_equations as eq
+from wheelclimb_sim.dynamics import elastic_limit as elastic_limit_module
 from wheelclimb_sim.dynamics import equations_of_motion as eom
 from wheelclimb_sim.dynamics import simulate as sim
 from wheelclimb_sim.dynamics.elastic_limit import elastic_limit, ramp_departure_index
@@ -134,3 +135,22 @@ def test_tables_that_end_before_the_limit_stall_the_path_clearly(monkeypatch) ->
     _tables_ending_at(monkeypatch, 1.5e-3)
     with pytest.raises(ValueError, match=r"stalls at F / F_z0 .*not finite there"):
         elastic_limit(RIG)
+
+
+def test_a_settle_run_that_ends_off_the_flange_is_refused(monkeypatch) -> None:
+    # At +3 deg the rig's wheelset first touches its flange at 0.097 s and bounces off it until
+    # ~0.33 s (the settle run's normal forces); a 0.12 s settle ends in the air, mid-bounce, with
+    # no equilibrium near: the error says so (it said "no static equilibrium without force").
+    monkeypatch.setattr(elastic_limit_module, "SETTLE_S", 0.12)
+    with pytest.raises(ValueError, match="settle run without force ends off the flange"):
+        elastic_limit(RIG, math.radians(3.0))
+
+
+def test_a_settle_run_that_derails_is_refused() -> None:
+    # WHSET's stop set inside the flangeway (1 mm; flange contact at 2.17 mm): the yawed
+    # wheelset's run without force reaches it, derailed before any force.
+    params = dataclasses.replace(
+        RIG, stop_lateral_displacement_m=1e-3, initial_lateral_offset_m=0.5e-3
+    )
+    with pytest.raises(ValueError, match="settle run without force derails at"):
+        elastic_limit(params, math.radians(3.0))

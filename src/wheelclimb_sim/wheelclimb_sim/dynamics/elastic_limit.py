@@ -201,12 +201,12 @@ def elastic_limit(
     attack, yaw locked (Process B's settings of a slow ramp on the wheelset from the centre).
 
     At zero yaw the path starts at the centre toward the climbing rail (the centred equilibrium
-    may be unstable: the spin creep's negative lateral stiffness). A yawed wheelset has no
-    equilibrium on the treads without force (its lateral creep takes it to a flange), so it is
-    first let settle for ``SETTLE_S`` in a run without force, and the path starts from there
-    toward larger force. A step whose Newton fails or leaves the contact tables is halved.
-    Raises ValueError when the equilibria end before a limit (no step down to ``MIN_STEP``
-    succeeds, or the actuator's largest force is reached first).
+    may be unstable: the spin creep's negative lateral stiffness). A yawed wheelset's lateral
+    creep takes it to a flange (on the rig at negative yaw it stays on the treads), so it is first
+    let settle for ``SETTLE_S`` in a run without force (checked: ``_settled``), and the path
+    starts from there toward larger force. A step whose Newton fails or leaves the contact
+    tables is halved. Raises ValueError when the equilibria end before a limit (no step down to
+    ``MIN_STEP`` succeeds, or the actuator's largest force is reached first).
     """
     scenario = Scenario(
         force=ramp(0.0, target="wheelset"), duration_s=1.0, process="B",
@@ -215,9 +215,7 @@ def elastic_limit(
     )  # fmt: skip
     args, x0 = run_inputs(scenario, params)
     if angle_of_attack_rad != 0.0:
-        settled = simulate(dataclasses.replace(scenario, duration_s=SETTLE_S), params)
-        x0 = settled.state[-1].copy()
-        x0[list(_VELOCITIES)] = 0.0
+        x0 = _settled(scenario, params)
     args = (args[0].copy(), args[1].copy(), *args[2:])
     side = 1 if climbing_side == "right" else 0
     balance = _Balance(args, x0, params, side)
@@ -263,6 +261,28 @@ def elastic_limit(
     else:
         raise ValueError(f"no fold within {MAX_STEPS} continuation steps")
     return _result(np.array(points), observed, balance, params)
+
+
+def _settled(scenario: Scenario, params: ParameterSet) -> np.ndarray:
+    """The state a yawed wheelset reaches in ``SETTLE_S`` without force, velocities zeroed.
+    ValueError when that run derails, ends past the maximum-angle point or off the flange it
+    touched (still bouncing): it gives no equilibrium to start the path from."""
+    run = simulate(dataclasses.replace(scenario, duration_s=SETTLE_S), params)
+    o = run.outcome
+    flange = max(run.outputs[f"normal_force_{side}_flange_n"][-1] for side in ("left", "right"))
+    why = ""
+    if o.outcome == "complete":
+        why = f"derails at {o.derailment_s:.3f} s"
+    elif o.outcome == "undecided":
+        why = f"climbs past the maximum-angle point at {o.max_angle_passed_s:.3f} s"
+    elif math.isfinite(o.flange_contact_s) and flange < UNLOADED_FRACTION * params.axle_load_n:
+        why = f"ends off the flange it touched at {o.flange_contact_s:.3f} s (still bouncing)"
+    if why:
+        raise ValueError(f"the {SETTLE_S:g} s settle run without force {why}: no equilibrium to "
+                         "start the path from")  # fmt: skip
+    x0 = run.state[-1].copy()
+    x0[list(_VELOCITIES)] = 0.0
+    return x0
 
 
 def _result(points: np.ndarray, observed: list, balance: _Balance, params) -> ElasticLimit:
