@@ -67,6 +67,20 @@ def test_a_force_at_the_axle_tips_the_free_wheelset() -> None:
     assert limit.load_factor > limit.wheel_lift_load_factor
 
 
+def test_the_derailed_limit_does_not_depend_on_the_continuation_step() -> None:
+    # Full scale tips to the 20 mm stop. The limit is located on the path where the stop is
+    # reached, so five times coarser steps (max_step 1 against the default 0.2) give the same
+    # force, L/V and mode to 1e-5 (the located point is within 2^-30 of a step of the stop,
+    # and the path's equilibria are the same curve: Newton residual 1e-10 F_z0). The L/V of the
+    # equilibrium after the crossing moved by 0.15 % between these steps.
+    fine, coarse = elastic_limit(FULL), elastic_limit(FULL, max_step=1.0)
+    assert fine.end == coarse.end == "derailed" and fine.mode == coarse.mode == "tip"
+    assert coarse.load_factor == pytest.approx(fine.load_factor, rel=1e-5)
+    assert coarse.axle_lv == pytest.approx(fine.axle_lv, rel=1e-5)
+    assert coarse.wheel_lv == pytest.approx(fine.wheel_lv, rel=1e-5)
+    assert abs(fine.lateral_m[-1]) == pytest.approx(FULL.stop_lateral_displacement_m, rel=1e-5)
+
+
 @pytest.mark.parametrize(("params", "rate"), [(FULL, 1.0e5), (RIG, 3.0)], ids=["full_scale", "rig"])
 def test_slow_ramp_derails_at_the_limit_of_its_own_balance(params, rate: float) -> None:
     # Issue 11 "Quasi-static": a slow ramp derails at the quasisteady limit of the same contact

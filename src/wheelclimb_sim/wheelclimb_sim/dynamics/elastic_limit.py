@@ -43,6 +43,7 @@ RESIDUAL_TOL = 1e-10  # balances in units of the axle load
 MAX_NEWTON = 12
 MAX_STEPS = 4000
 MIN_STEP = 1e-9  # the smallest continuation step, a fraction of ``max_step``
+BISECTIONS = 30  # the limit located on its step to 2^-30 of the step
 FD_STEP = 1e-7  # forward-difference step of the Jacobian, scaled units
 SETTLE_S = 2.0  # a yawed wheelset's run without force before the path starts (rig: ~0.3 s)
 _VELOCITIES = (
@@ -184,6 +185,25 @@ def _corrected(balance: _Balance, w: np.ndarray, tangent: np.ndarray, ds: float)
     return (w_new, "") if ok else (None, "Newton does not converge")
 
 
+def _crossing(balance: _Balance, w, tangent, ds: float, end_point, value) -> np.ndarray:
+    """The equilibrium where ``value`` (< 0 at w, >= 0 at the step's end_point) crosses zero on
+    the step from w, by bisection along the arclength (each trial corrected onto the
+    equilibria, as a step is), so that the limit does not depend on the continuation step."""
+    lo, hi = 0.0, ds
+    for _ in range(BISECTIONS):
+        mid = 0.5 * (lo + hi)
+        trial, failure = _corrected(balance, w, tangent, mid)
+        if trial is None:
+            raise ValueError(
+                f"the limit cannot be located on the last continuation step: {failure}"
+            )
+        if value(trial) >= 0.0:
+            hi, end_point = mid, trial
+        else:
+            lo = mid
+    return end_point
+
+
 def _tangent(balance: _Balance, w: np.ndarray, previous: np.ndarray) -> np.ndarray:
     jac = balance.jacobian(w, balance.residual(w))
     tangent = np.linalg.solve(np.vstack([jac, previous]), np.append(np.zeros(jac.shape[0]), 1.0))
@@ -246,21 +266,27 @@ def elastic_limit(
                     f"(y {balance.state(w)[eom.S_Y]:.4g} m): {failure} down to a step of {ds:.1e}"
                 )
             continue
+        seen = balance.observe(w_new)
+        if seen[4] > 0.0:  # the outcome's derailment: flange tip or stop displacement
+            w_new = _crossing(balance, w, tangent, ds, w_new, lambda v: balance.observe(v)[4])
+            points.append(w_new)
+            observed.append(balance.observe(w_new))
+            end = "derailed"
+            break
         tangent = _tangent(balance, w_new, tangent)
         w = w_new
         points.append(w)
-        observed.append(balance.observe(w))
-        flange = observed[-1][0][2 * side + 1]
+        observed.append(seen)
+        flange = seen[0][2 * side + 1]
         if tangent[-1] < 0.0 and w[-1] > 0.0 and flange > loaded:  # past the force's largest
-            break
-        if observed[-1][4] > 0.0:  # the outcome's derailment: flange tip or stop displacement
+            end = "fold"
             break
         if w[-1] > largest:
             raise ValueError(f"no fold below the actuator's largest force ({largest:.3g} F_z0)")
         ds = min(1.5 * ds, max_step)
     else:
         raise ValueError(f"no fold within {MAX_STEPS} continuation steps")
-    return _result(np.array(points), observed, balance, params)
+    return _result(np.array(points), observed, end, balance, params)
 
 
 def _settled(scenario: Scenario, params: ParameterSet) -> np.ndarray:
@@ -285,7 +311,9 @@ def _settled(scenario: Scenario, params: ParameterSet) -> np.ndarray:
     return x0
 
 
-def _result(points: np.ndarray, observed: list, balance: _Balance, params) -> ElasticLimit:
+def _result(
+    points: np.ndarray, observed: list, end: str, balance: _Balance, params
+) -> ElasticLimit:
     factor = points[:, -1]
     normal = np.array([o[0] for o in observed])
     axle = np.array([o[1] for o in observed])
@@ -294,20 +322,15 @@ def _result(points: np.ndarray, observed: list, balance: _Balance, params) -> El
     tread, other = 2 * climbing, 2 * (1 - climbing)
     unloaded = normal < UNLOADED_FRACTION * params.axle_load_n
     lifted = unloaded[:, other] & unloaded[:, other + 1]
-    derail = observed[-1][4]
-    if derail > 0.0:  # the last step crossed the outcome's derailment: interpolate to it
+    if end == "derailed":  # the path ends where it reaches the outcome's derailment
         k = factor.size - 1
-        before = observed[-2][4]
-        share = before / (before - derail)
-        peak = float(factor[-2] + share * (factor[-1] - factor[-2]))
-        end = "derailed"
+        peak = float(factor[k])
     else:  # the fold: the parabola through the largest force and its neighbours
         k = int(np.argmax(factor))
         c = min(max(k, 1), factor.size - 2)
         s = np.linalg.norm(points[c - 1 : c + 2] - points[c], axis=1) * np.array([-1, 0, 1])
         fit = np.polyfit(s, factor[c - 1 : c + 2], 2)
         peak = max(float(np.polyval(fit, -fit[1] / (2.0 * fit[0]))), float(factor[k]))
-        end = "fold"
     if lifted[k]:
         mode = "tip"
     elif unloaded[k, tread]:
