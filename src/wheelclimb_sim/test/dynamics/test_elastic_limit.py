@@ -81,6 +81,29 @@ def test_the_derailed_limit_does_not_depend_on_the_continuation_step() -> None:
     assert abs(fine.lateral_m[-1]) == pytest.approx(FULL.stop_lateral_displacement_m, rel=1e-5)
 
 
+@pytest.fixture(scope="module")
+def rig_limit_at_3_deg():
+    return elastic_limit(RIG, math.radians(3.0))
+
+
+@pytest.mark.parametrize("max_step", [1.0, 5.0, 300.0])
+def test_the_fold_does_not_depend_on_the_continuation_step(rig_limit_at_3_deg, max_step) -> None:
+    # The rig at +3 deg climbs to a fold in 40 default steps (max_step 0.2). The fold is located
+    # on the step that passes it, where dF/ds = 0, so coarser steps give the same force and L/V
+    # to 1e-5 (within 2^-30 of the step, on the same curve of equilibria), and it is the largest
+    # force on the path. The parabola through the three largest points put it 1.1 % (max_step
+    # 1: its vertex extrapolated past its points) and 2.2 % (5: nearly flat) too high, and
+    # failed on a path of two points (300).
+    fine = rig_limit_at_3_deg
+    coarse = elastic_limit(RIG, math.radians(3.0), max_step=max_step)
+    assert fine.end == coarse.end == "fold" and fine.mode == coarse.mode == "climb"
+    assert coarse.load_factor == pytest.approx(fine.load_factor, rel=1e-5)
+    assert coarse.axle_lv == pytest.approx(fine.axle_lv, rel=1e-5)
+    assert coarse.wheel_lv == pytest.approx(fine.wheel_lv, rel=1e-5)
+    largest = coarse.applied_force_n.max() / RIG.axle_load_n
+    assert coarse.load_factor == pytest.approx(largest, rel=1e-12)
+
+
 @pytest.mark.parametrize(("params", "rate"), [(FULL, 1.0e5), (RIG, 3.0)], ids=["full_scale", "rig"])
 def test_slow_ramp_derails_at_the_limit_of_its_own_balance(params, rate: float) -> None:
     # Issue 11 "Quasi-static": a slow ramp derails at the quasisteady limit of the same contact
@@ -134,12 +157,12 @@ def _tables_ending_at(monkeypatch, edge_m: float) -> None:
 def test_a_step_past_the_tables_edge_is_halved(rig_limit, monkeypatch) -> None:
     # Tables ending at the rig's 4 mm stop (the outcome derails there anyway): the path to the
     # fold (y ~ 2.2 mm) stays inside, but with coarse steps (max_step 1) a corrector overshoots
-    # past 4 mm. Halving the step reaches the same fold as the default steps do, within 0.2 %
-    # (the coarse step's resolution of the fold, the unpatched runs of max_step 1 and 0.2).
+    # past 4 mm. Halving the step reaches the same fold as the default steps do, to 1e-5 (the
+    # fold is located on its step: test_the_fold_does_not_depend_on_the_continuation_step).
     _tables_ending_at(monkeypatch, RIG.stop_lateral_displacement_m)
     coarse = elastic_limit(RIG, max_step=1.0)
     assert coarse.end == "fold" and coarse.mode == "climb"
-    assert coarse.load_factor == pytest.approx(rig_limit.load_factor, rel=2e-3)
+    assert coarse.load_factor == pytest.approx(rig_limit.load_factor, rel=1e-5)
     assert np.all(np.abs(coarse.lateral_m) <= RIG.stop_lateral_displacement_m)
 
 

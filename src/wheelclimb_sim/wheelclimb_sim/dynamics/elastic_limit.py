@@ -2,17 +2,18 @@
 
 Process A (report 2.1) asks for the largest lateral force on the wheelset that a steady rolling
 equilibrium sustains. :mod:`wheelclimb_sim.quasisteady` answers it with the report's balance, eqs
-(2.1)-(2.3): the climbing tread lifted, the lateral force at the contacts' level, the vertical
-load fixed at the centre. This module answers it for the elastic dynamic model itself
+(2.1)-(2.3): the climbing tread lifted, the lateral force at the contacts' level, the vertical load
+fixed at the centre. This module answers it for the elastic dynamic model itself
 (``elastic_equations.evaluate``, the same right-hand side as :func:`simulate.simulate`): at rest in
 every velocity but the axle's, the lateral, vertical, roll, axle-spin, truck and rail balances are
 solved for y, Omega, y_t, z, phi and the rails' deflections, and the force F is followed by
-pseudo-arclength continuation (Keller) until it passes its largest value, the fold. Both wheels'
-tread and flange branches carry load as they do in a run; the lateral force acts at
-``lateral_load_height_m``; the vertical load and roll restraint are the primary suspension's
-(eq 3.28). Beyond the fold no equilibrium exists and a slow ramp departs: by climbing the
-flange (the climbing tread unloaded) or by tipping about the climbing rail (the other wheel
-unloaded). docs/quasisteady.md, "The limit of the elastic model's own balance".
+pseudo-arclength continuation (Keller) until it passes its largest value, the fold (located, as a
+derailment on the equilibria is, on the step that passes it by bisection along the arclength: to
+dF/ds = 0). Both wheels' tread and flange branches carry load as they do in a run; the lateral force
+acts at ``lateral_load_height_m``; the vertical load and roll restraint are the primary suspension's
+(eq 3.28). Beyond the fold no equilibrium exists and a slow ramp departs: by climbing the flange
+(the climbing tread unloaded) or by tipping about the climbing rail (the other wheel unloaded).
+docs/quasisteady.md, "The limit of the elastic model's own balance".
 """
 
 from __future__ import annotations
@@ -64,9 +65,10 @@ class ElasticLimit:
     the climbing wheel's for the wheel). ``mode`` says which contact had unloaded there:
     "climb" (the climbing wheel's tread: the report's two-point contact, eq 2.3), "tip" (the
     other wheel: the wheelset pivots about the climbing rail), "none".
-    ``wheel_lift_load_factor`` is where the other wheel first unloads (NaN: never). Path
-    arrays are per equilibrium, in order of the arclength; ``normal_force_n`` has one row per
-    equilibrium and the columns left tread, left flange, right tread, right flange.
+    ``wheel_lift_load_factor`` is where the other wheel first unloads (NaN: never; the first
+    equilibrium of the path with it lifted). Path arrays are per equilibrium, in order of the
+    arclength, the last one the limit; ``normal_force_n`` has one row per equilibrium and the
+    columns left tread, left flange, right tread, right flange.
     """
 
     load_factor: float
@@ -185,23 +187,42 @@ def _corrected(balance: _Balance, w: np.ndarray, tangent: np.ndarray, ds: float)
     return (w_new, "") if ok else (None, "Newton does not converge")
 
 
-def _crossing(balance: _Balance, w, tangent, ds: float, end_point, value) -> np.ndarray:
-    """The equilibrium where ``value`` (< 0 at w, >= 0 at the step's end_point) crosses zero on
-    the step from w, by bisection along the arclength (each trial corrected onto the
-    equilibria, as a step is), so that the limit does not depend on the continuation step."""
+def _limits_on_step(balance: _Balance, w, tangent, ds: float, w_new, after) -> dict | None:
+    """The limits the step from w to w_new (tangent there: after) passed, each as (arclength
+    on the step, equilibrium there): "derailed" (the outcome's derailment: flange tip or stop
+    displacement) and "fold" (the force past its largest, the climbing flange loaded). None
+    when one of them cannot be located."""
+    seen = balance.observe(w_new)
+    flange = seen[0][2 * balance.side + 1]
+    ends = {}
+    if seen[4] > 0.0:
+        ends["derailed"] = _crossing(
+            balance, w, tangent, ds, w_new, lambda v: balance.observe(v)[4]
+        )
+    if after[-1] < 0.0 and w_new[-1] > 0.0 and flange > UNLOADED_FRACTION * balance.fz0:
+        ends["fold"] = _crossing(
+            balance, w, tangent, ds, w_new, lambda v: -_tangent(balance, v, tangent)[-1]
+        )
+    return None if None in ends.values() else ends
+
+
+def _crossing(balance: _Balance, w, tangent, ds: float, found, value) -> tuple | None:
+    """Where ``value`` (< 0 at w, >= 0 at the step's end ``found``) crosses zero on the step
+    from w: the arclength on the step and the equilibrium there, by bisection along the
+    arclength (each trial corrected onto the equilibria as a step is), so that the limit does
+    not depend on the continuation step. Without a sign change at w, the equilibrium nearest w;
+    None when a trial does not converge."""
     lo, hi = 0.0, ds
     for _ in range(BISECTIONS):
         mid = 0.5 * (lo + hi)
-        trial, failure = _corrected(balance, w, tangent, mid)
+        trial, _ = _corrected(balance, w, tangent, mid)
         if trial is None:
-            raise ValueError(
-                f"the limit cannot be located on the last continuation step: {failure}"
-            )
+            return None
         if value(trial) >= 0.0:
-            hi, end_point = mid, trial
+            hi, found = mid, trial
         else:
             lo = mid
-    return end_point
+    return hi, found
 
 
 def _tangent(balance: _Balance, w: np.ndarray, previous: np.ndarray) -> np.ndarray:
@@ -255,9 +276,13 @@ def elastic_limit(
     points, observed = [w], [balance.observe(w)]
     ds = 0.02 * max_step
     largest = params.actuator_max_force_n / params.axle_load_n
-    loaded = UNLOADED_FRACTION * params.axle_load_n
     for _ in range(MAX_STEPS):
         w_new, failure = _corrected(balance, w, tangent, ds)
+        if w_new is not None:
+            after = _tangent(balance, w_new, tangent)
+            ends = _limits_on_step(balance, w, tangent, ds, w_new, after)
+            if ends is None:
+                w_new, failure = None, "a limit on the step cannot be located"
         if w_new is None:  # halve the step, down to MIN_STEP
             ds *= 0.5
             if ds < MIN_STEP * max_step:
@@ -266,21 +291,14 @@ def elastic_limit(
                     f"(y {balance.state(w)[eom.S_Y]:.4g} m): {failure} down to a step of {ds:.1e}"
                 )
             continue
-        seen = balance.observe(w_new)
-        if seen[4] > 0.0:  # the outcome's derailment: flange tip or stop displacement
-            w_new = _crossing(balance, w, tangent, ds, w_new, lambda v: balance.observe(v)[4])
-            points.append(w_new)
-            observed.append(balance.observe(w_new))
-            end = "derailed"
+        if ends:  # the first limit on the step ends the path
+            end = min(ends, key=lambda e: ends[e][0])
+            points.append(ends[end][1])
+            observed.append(balance.observe(points[-1]))
             break
-        tangent = _tangent(balance, w_new, tangent)
-        w = w_new
+        w, tangent = w_new, after
         points.append(w)
-        observed.append(seen)
-        flange = seen[0][2 * side + 1]
-        if tangent[-1] < 0.0 and w[-1] > 0.0 and flange > loaded:  # past the force's largest
-            end = "fold"
-            break
+        observed.append(balance.observe(w))
         if w[-1] > largest:
             raise ValueError(f"no fold below the actuator's largest force ({largest:.3g} F_z0)")
         ds = min(1.5 * ds, max_step)
@@ -322,31 +340,22 @@ def _result(
     tread, other = 2 * climbing, 2 * (1 - climbing)
     unloaded = normal < UNLOADED_FRACTION * params.axle_load_n
     lifted = unloaded[:, other] & unloaded[:, other + 1]
-    if end == "derailed":  # the path ends where it reaches the outcome's derailment
-        k = factor.size - 1
-        peak = float(factor[k])
-    else:  # the fold: the parabola through the largest force and its neighbours
-        k = int(np.argmax(factor))
-        c = min(max(k, 1), factor.size - 2)
-        s = np.linalg.norm(points[c - 1 : c + 2] - points[c], axis=1) * np.array([-1, 0, 1])
-        fit = np.polyfit(s, factor[c - 1 : c + 2], 2)
-        peak = max(float(np.polyval(fit, -fit[1] / (2.0 * fit[0]))), float(factor[k]))
-    if lifted[k]:
+    if lifted[-1]:  # the path ends at the limit
         mode = "tip"
-    elif unloaded[k, tread]:
+    elif unloaded[-1, tread]:
         mode = "climb"
     else:
         mode = "none"
     states = [balance.state(w).copy() for w in points]
     first_lift = np.flatnonzero(lifted)
     return ElasticLimit(
-        load_factor=peak,
-        axle_lv=float(axle[k]),
-        wheel_lv=float(wheel[k]),
+        load_factor=float(factor[-1]),
+        axle_lv=float(axle[-1]),
+        wheel_lv=float(wheel[-1]),
         mode=mode,
         end=end,
         wheel_lift_load_factor=float(factor[first_lift[0]]) if first_lift.size else np.nan,
-        passed_max_angle=bool(observed[k][3]),
+        passed_max_angle=bool(observed[-1][3]),
         applied_force_n=factor * params.axle_load_n,
         lateral_m=np.array([x[eom.S_Y] for x in states]),
         roll_rad=np.array([x[eq.S_ROLL] for x in states]),
