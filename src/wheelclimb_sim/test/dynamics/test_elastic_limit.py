@@ -81,6 +81,22 @@ def test_the_derailed_limit_does_not_depend_on_the_continuation_step() -> None:
     assert abs(fine.lateral_m[-1]) == pytest.approx(FULL.stop_lateral_displacement_m, rel=1e-5)
 
 
+def test_the_far_wheel_lift_does_not_depend_on_the_continuation_step() -> None:
+    # Full scale with a journal-spring K_phi tips: the far (left) wheel unloads on the way to
+    # the stop. Its lift is located on its step as the limit is, so max_step 1 and 0.2 agree
+    # to 1e-5 (before, the first lifted equilibrium: 1.5888 and 1.5569 F_z0), and it divides
+    # the path: the far wheel carries more than 0.1 % of the axle load (UNLOADED_FRACTION) at
+    # every equilibrium below it and less at every one above.
+    params = dataclasses.replace(FULL, primary_roll_stiffness_nmprad=2e6)
+    fine, coarse = elastic_limit(params), elastic_limit(params, max_step=1.0)
+    lift = fine.wheel_lift_load_factor
+    assert coarse.wheel_lift_load_factor == pytest.approx(lift, rel=1e-5)
+    far = fine.normal_force_n[:, :2].max(axis=1) / params.axle_load_n
+    factor = fine.applied_force_n / params.axle_load_n
+    assert np.all(far[factor < lift] > 1e-3) and np.all(far[factor > lift] < 1e-3)
+    assert lift < fine.load_factor
+
+
 @pytest.fixture(scope="module")
 def rig_limit_at_3_deg():
     return elastic_limit(RIG, math.radians(3.0))

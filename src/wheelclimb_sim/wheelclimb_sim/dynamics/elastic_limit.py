@@ -65,8 +65,8 @@ class ElasticLimit:
     the climbing wheel's for the wheel). ``mode`` says which contact had unloaded there:
     "climb" (the climbing wheel's tread: the report's two-point contact, eq 2.3), "tip" (the
     other wheel: the wheelset pivots about the climbing rail), "none".
-    ``wheel_lift_load_factor`` is where the other wheel first unloads (NaN: never; the first
-    equilibrium of the path with it lifted). Path arrays are per equilibrium, in order of the
+    ``wheel_lift_load_factor`` is where the other wheel first unloads (NaN: never; located
+    on its step as the limit is). Path arrays are per equilibrium, in order of the
     arclength, the last one the limit; ``normal_force_n`` has one row per equilibrium and the
     columns left tread, left flange, right tread, right flange.
     """
@@ -139,6 +139,12 @@ class _Balance:
             jac[:, k] = (self.residual(shifted) - g) / FD_STEP
         return jac
 
+    def far_wheel_unloaded(self, w: np.ndarray) -> float:
+        """>= 0 when both contacts of the wheel that does not climb are unloaded."""
+        normal = self.observe(w)[0]
+        other = 2 * (1 - self.side)
+        return UNLOADED_FRACTION * self.fz0 - max(normal[other], normal[other + 1])
+
     def observe(self, w: np.ndarray) -> tuple[np.ndarray, float, float, bool, float]:
         """Branch normal forces, axle and climbing-wheel L/V, past the maximum-angle point, the
         derailment event's value (outcomes.py: > 0 past the flange tip or the stop)."""
@@ -187,14 +193,16 @@ def _corrected(balance: _Balance, w: np.ndarray, tangent: np.ndarray, ds: float)
     return (w_new, "") if ok else (None, "Newton does not converge")
 
 
-def _limits_on_step(balance: _Balance, w, tangent, ds: float, w_new, after) -> dict | None:
+def _limits_on_step(balance: _Balance, w, tangent, ds, w_new, after, lift: bool) -> dict | None:
     """The limits the step from w to w_new (tangent there: after) passed, each as (arclength
     on the step, equilibrium there): "derailed" (the outcome's derailment: flange tip or stop
-    displacement) and "fold" (the force past its largest, the climbing flange loaded). None
-    when one of them cannot be located."""
+    displacement) and "fold" (the force past its largest, the climbing flange loaded); with
+    ``lift``, also "lift" where the far wheel unloads. None when one cannot be located."""
     seen = balance.observe(w_new)
     flange = seen[0][2 * balance.side + 1]
     ends = {}
+    if lift and balance.far_wheel_unloaded(w_new) >= 0.0:
+        ends["lift"] = _crossing(balance, w, tangent, ds, w_new, balance.far_wheel_unloaded)
     if seen[4] > 0.0:
         ends["derailed"] = _crossing(
             balance, w, tangent, ds, w_new, lambda v: balance.observe(v)[4]
@@ -276,11 +284,12 @@ def elastic_limit(
     points, observed = [w], [balance.observe(w)]
     ds = 0.02 * max_step
     largest = params.actuator_max_force_n / params.axle_load_n
+    lift = math.nan  # where the far wheel unloads
     for _ in range(MAX_STEPS):
         w_new, failure = _corrected(balance, w, tangent, ds)
         if w_new is not None:
             after = _tangent(balance, w_new, tangent)
-            ends = _limits_on_step(balance, w, tangent, ds, w_new, after)
+            ends = _limits_on_step(balance, w, tangent, ds, w_new, after, math.isnan(lift))
             if ends is None:
                 w_new, failure = None, "a limit on the step cannot be located"
         if w_new is None:  # halve the step, down to MIN_STEP
@@ -291,8 +300,11 @@ def elastic_limit(
                     f"(y {balance.state(w)[eom.S_Y]:.4g} m): {failure} down to a step of {ds:.1e}"
                 )
             continue
-        if ends:  # the first limit on the step ends the path
-            end = min(ends, key=lambda e: ends[e][0])
+        lifts = ends.pop("lift", None)
+        end = min(ends, key=lambda e: ends[e][0], default="")  # the first limit on the step
+        if lifts is not None and (not end or lifts[0] <= ends[end][0]):
+            lift = float(lifts[1][-1])
+        if end:  # ends the path
             points.append(ends[end][1])
             observed.append(balance.observe(points[-1]))
             break
@@ -304,7 +316,7 @@ def elastic_limit(
         ds = min(1.5 * ds, max_step)
     else:
         raise ValueError(f"no fold within {MAX_STEPS} continuation steps")
-    return _result(np.array(points), observed, end, balance, params)
+    return _result(np.array(points), observed, end, lift, balance, params)
 
 
 def _settled(scenario: Scenario, params: ParameterSet) -> np.ndarray:
@@ -329,32 +341,25 @@ def _settled(scenario: Scenario, params: ParameterSet) -> np.ndarray:
     return x0
 
 
-def _result(
-    points: np.ndarray, observed: list, end: str, balance: _Balance, params
-) -> ElasticLimit:
+def _result(points, observed: list, end: str, lift: float, balance, params) -> ElasticLimit:
     factor = points[:, -1]
     normal = np.array([o[0] for o in observed])
     axle = np.array([o[1] for o in observed])
     wheel = np.array([o[2] for o in observed])
-    climbing = balance.side
-    tread, other = 2 * climbing, 2 * (1 - climbing)
-    unloaded = normal < UNLOADED_FRACTION * params.axle_load_n
-    lifted = unloaded[:, other] & unloaded[:, other + 1]
-    if lifted[-1]:  # the path ends at the limit
+    if balance.far_wheel_unloaded(points[-1]) >= 0.0:  # the path ends at the limit
         mode = "tip"
-    elif unloaded[-1, tread]:
+    elif normal[-1, 2 * balance.side] < UNLOADED_FRACTION * params.axle_load_n:
         mode = "climb"
     else:
         mode = "none"
     states = [balance.state(w).copy() for w in points]
-    first_lift = np.flatnonzero(lifted)
     return ElasticLimit(
         load_factor=float(factor[-1]),
         axle_lv=float(axle[-1]),
         wheel_lv=float(wheel[-1]),
         mode=mode,
         end=end,
-        wheel_lift_load_factor=float(factor[first_lift[0]]) if first_lift.size else np.nan,
+        wheel_lift_load_factor=lift,
         passed_max_angle=bool(observed[-1][3]),
         applied_force_n=factor * params.axle_load_n,
         lateral_m=np.array([x[eom.S_Y] for x in states]),
