@@ -193,25 +193,25 @@ def _corrected(balance: _Balance, w: np.ndarray, tangent: np.ndarray, ds: float)
     return (w_new, "") if ok else (None, "Newton does not converge")
 
 
-def _limits_on_step(balance: _Balance, w, tangent, ds, w_new, after, lift: bool) -> dict | None:
-    """The limits the step from w to w_new (tangent there: after) passed, each as (arclength
-    on the step, equilibrium there): "derailed" (the outcome's derailment: flange tip or stop
-    displacement) and "fold" (the force past its largest, the climbing flange loaded); with
-    ``lift``, also "lift" where the far wheel unloads. None when one cannot be located."""
+def _crossings_on_step(balance: _Balance, w, tangent, ds, w_new, after, lift: bool) -> dict | None:
+    """What the step from w to w_new (tangent there: after) passed, each as (arclength on the
+    step, equilibrium there): the limits "derailed" (the outcome's derailment: flange tip or
+    stop displacement) and "fold" (the force past its largest, the climbing flange loaded);
+    with ``lift``, "lift" where the far wheel unloads. None when one cannot be located."""
     seen = balance.observe(w_new)
     flange = seen[0][2 * balance.side + 1]
-    ends = {}
+    crossed = {}
     if lift and balance.far_wheel_unloaded(w_new) >= 0.0:
-        ends["lift"] = _crossing(balance, w, tangent, ds, w_new, balance.far_wheel_unloaded)
+        crossed["lift"] = _crossing(balance, w, tangent, ds, w_new, balance.far_wheel_unloaded)
     if seen[4] > 0.0:
-        ends["derailed"] = _crossing(
+        crossed["derailed"] = _crossing(
             balance, w, tangent, ds, w_new, lambda v: balance.observe(v)[4]
         )
     if after[-1] < 0.0 and w_new[-1] > 0.0 and flange > UNLOADED_FRACTION * balance.fz0:
-        ends["fold"] = _crossing(
+        crossed["fold"] = _crossing(
             balance, w, tangent, ds, w_new, lambda v: -_tangent(balance, v, tangent)[-1]
         )
-    return None if None in ends.values() else ends
+    return None if None in crossed.values() else crossed
 
 
 def _crossing(balance: _Balance, w, tangent, ds: float, found, value) -> tuple | None:
@@ -289,8 +289,8 @@ def elastic_limit(
         w_new, failure = _corrected(balance, w, tangent, ds)
         if w_new is not None:
             after = _tangent(balance, w_new, tangent)
-            ends = _limits_on_step(balance, w, tangent, ds, w_new, after, math.isnan(lift))
-            if ends is None:
+            crossed = _crossings_on_step(balance, w, tangent, ds, w_new, after, math.isnan(lift))
+            if crossed is None:
                 w_new, failure = None, "a limit on the step cannot be located"
         if w_new is None:  # halve the step, down to MIN_STEP
             ds *= 0.5
@@ -300,12 +300,12 @@ def elastic_limit(
                     f"(y {balance.state(w)[eom.S_Y]:.4g} m): {failure} down to a step of {ds:.1e}"
                 )
             continue
-        lifts = ends.pop("lift", None)
-        end = min(ends, key=lambda e: ends[e][0], default="")  # the first limit on the step
-        if lifts is not None and (not end or lifts[0] <= ends[end][0]):
+        lifts = crossed.pop("lift", None)
+        end = min(crossed, key=lambda e: crossed[e][0], default="")  # the first limit on the step
+        if lifts is not None and (not end or lifts[0] <= crossed[end][0]):
             lift = float(lifts[1][-1])
         if end:  # ends the path
-            points.append(ends[end][1])
+            points.append(crossed[end][1])
             observed.append(balance.observe(points[-1]))
             break
         w, tangent = w_new, after
