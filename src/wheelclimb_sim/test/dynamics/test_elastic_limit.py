@@ -158,8 +158,9 @@ def test_a_run_that_never_derails_has_no_departure():
 
 
 def _tables_ending_at(monkeypatch, edge_m: float) -> None:
-    """Contact tables that end at |y| = edge_m: beyond it the right-hand side is NaN, as
-    evaluate gives for a state it cannot read the tables at."""
+    """A right-hand side that is NaN beyond |y| = edge_m, as for contact tables that end there
+    (the real ones clamp at their edges, +-14.8 mm on the rig; evaluate gives NaN for a state
+    that is not finite, as a diverged Newton iterate)."""
     evaluate = eq.evaluate
 
     def ending(t, x, args, dxdt, out):

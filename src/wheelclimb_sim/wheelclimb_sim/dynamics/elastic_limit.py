@@ -87,8 +87,8 @@ class ElasticLimit:
 
 
 class _NotFiniteError(ValueError):
-    """The right-hand side is not finite at the state (off the contact tables, or a diverged
-    Newton iterate: elastic_equations.evaluate)."""
+    """The right-hand side is not finite at the state (elastic_equations.evaluate: a state that
+    is not finite, as a diverged Newton iterate; the contact tables clamp at their edges)."""
 
 
 class _Balance:
@@ -128,7 +128,7 @@ class _Balance:
     def residual(self, w: np.ndarray) -> np.ndarray:
         eq.evaluate(0.0, self.state(w), self.args, self.dxdt, self.out)
         if not np.all(np.isfinite(self.dxdt)):
-            raise _NotFiniteError("the static balance left the contact tables")
+            raise _NotFiniteError("the static balance is not finite at the state")
         return self.weights * self.dxdt[list(_BALANCE)]
 
     def jacobian(self, w: np.ndarray, g: np.ndarray) -> np.ndarray:
@@ -189,7 +189,7 @@ def _corrected(balance: _Balance, w: np.ndarray, tangent: np.ndarray, ds: float)
     try:
         w_new, ok = _newton(balance, predicted, lambda v: (tangent @ (v - predicted), tangent))
     except _NotFiniteError:
-        return None, "the right-hand side is not finite there (off the contact tables)"
+        return None, "the right-hand side is not finite there"
     return (w_new, "") if ok else (None, "Newton does not converge")
 
 
@@ -253,9 +253,9 @@ def elastic_limit(
     may be unstable: the spin creep's negative lateral stiffness). A yawed wheelset's lateral
     creep takes it to a flange (on the rig at negative yaw it stays on the treads), so it is first
     let settle for ``SETTLE_S`` in a run without force (checked: ``_settled``), and the path
-    starts from there toward larger force. A step whose Newton fails or leaves the contact
-    tables is halved. Raises ValueError when the equilibria end before a limit (no step down to
-    ``MIN_STEP`` succeeds, or the actuator's largest force is reached first).
+    starts from there toward larger force. A step whose Newton fails or meets a right-hand side
+    that is not finite is halved. Raises ValueError when the equilibria end before a limit (no
+    step down to ``MIN_STEP`` succeeds, or the actuator's largest force is reached first).
     """
     scenario = Scenario(
         force=ramp(0.0, target="wheelset"), duration_s=1.0, process="B",
