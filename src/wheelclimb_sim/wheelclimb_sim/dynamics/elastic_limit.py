@@ -251,7 +251,7 @@ def elastic_limit(
 
     At zero yaw the path starts at the centre toward the climbing rail (the centred equilibrium
     may be unstable: the spin creep's negative lateral stiffness). A yawed wheelset's lateral
-    creep takes it to a flange (on the rig at negative yaw it stays on the treads), so it is first
+    creep takes it to a flange (on the rig at -3 deg it stays on the treads), so it is first
     let settle for ``SETTLE_S`` in a run without force (checked: ``_settled``), and the path
     starts from there toward larger force. A step whose Newton fails or meets a right-hand side
     that is not finite is halved. Raises ValueError when the equilibria end before a limit (no
