@@ -148,6 +148,14 @@ def test_slow_ramp_derails_at_the_limit_of_its_own_balance(params, rate: float) 
     assert np.all(run.time_s[: k + 1] < run.outcome.derailment_s)
 
 
+@pytest.mark.parametrize("max_step", [0.0, -0.2, math.nan])
+def test_a_step_that_is_not_positive_is_refused(max_step: float) -> None:
+    # Zero or NaN never advanced the path ("no fold within 4000 continuation steps"); a negative
+    # step walked it backwards to a stall at a negative force.
+    with pytest.raises(ValueError, match="max_step must be a positive"):
+        elastic_limit(RIG, max_step=max_step)
+
+
 def test_a_run_that_never_derails_has_no_departure():
     # A ramp that stays on its equilibria has not left them: an error, not sample 0.
     run = types.SimpleNamespace(

@@ -257,6 +257,8 @@ def elastic_limit(
     that is not finite is halved. Raises ValueError when the equilibria end before a limit (no
     step down to ``MIN_STEP`` succeeds, or the actuator's largest force is reached first).
     """
+    if not max_step > 0.0:  # also NaN
+        raise ValueError(f"max_step must be a positive arclength step, got {max_step!r}")
     scenario = Scenario(
         force=ramp(0.0, target="wheelset"), duration_s=1.0, process="B",
         angle_of_attack_rad=angle_of_attack_rad, climbing_side=climbing_side,
