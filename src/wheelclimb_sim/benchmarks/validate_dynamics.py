@@ -406,6 +406,9 @@ def _matrix_runs(params, requests, **numerics):
 
 #: A run still rattling at its end: a wheel lost contact within this last part of the run.
 RATTLE_WINDOW_S = 0.25
+#: How many of the largest peak |y| moves the converged block lists per numerics change (the
+#: half-step ones, with the runs that change class there, run again at quarter steps).
+LARGEST_MOVES = 5
 
 
 def _rattling_at_end(run) -> bool:
@@ -413,14 +416,50 @@ def _rattling_at_end(run) -> bool:
     return any(t > end for _, t in run.outcome.contact_loss_s)
 
 
+def _peak_y_m(runs) -> np.ndarray:
+    return np.array([np.abs(r.lateral_displacement_m).max() for r in runs])
+
+
+def _moves(moved: np.ndarray) -> str:
+    return (f"at most {100 * moved.max():.3f} % (median {100 * np.median(moved):.4f} %), "
+            f"{np.count_nonzero(moved > 0.005)} over 0.5 %")  # fmt: skip
+
+
+def _print_moves(labels, base, runs, classes, other, stop_m) -> tuple[list[int], np.ndarray]:
+    """Class changes and peak |y| moves of ``runs`` against ``base``: the runs stopped at the
+    rig's stop in both apart (their peak |y| is the last sample before the stop; the derailment
+    time is what moves), then the others' largest moves. Returns (changed, largest) indices."""
+    changed = [i for i, (a, b) in enumerate(zip(classes, other, strict=True)) if a != b]
+    peak, other_peak = _peak_y_m(base), _peak_y_m(runs)
+    moved = np.abs(other_peak / peak - 1)
+    print(f"{len(changed)} of {len(base)} runs change class "
+          f"({100 * len(changed) / len(base):.2f} %); peak |y| moves {_moves(moved)}")  # fmt: skip
+    stopped = np.array([a == b == "complete" for a, b in zip(classes, other, strict=True)])
+    late = [abs(r.outcome.derailment_s - b.outcome.derailment_s)
+            for r, b, s in zip(runs, base, stopped, strict=True) if s] or [np.nan]  # fmt: skip
+    print(f"    {stopped.sum()} runs complete in both (stopped at the {1e3 * stop_m:g} mm stop or "
+          f"the flange tip; peak |y| their last sample): {_moves(moved[stopped])}; their "
+          f"derailment time moves at most {1e3 * max(late):.2f} ms (median "
+          f"{1e3 * np.median(late):.2f} ms)")  # fmt: skip
+    free = np.flatnonzero(~stopped)
+    print(f"    the other {free.size}: {_moves(moved[free])}; the largest:")
+    largest = free[np.argsort(-moved[free], kind="stable")[:LARGEST_MOVES]]
+    for i in largest:
+        print(f"      {labels[i]}: {classes[i]} -> {other[i]}, peak |y| {1e3 * peak[i]:.4f} -> "
+              f"{1e3 * other_peak[i]:.4f} mm ({100 * moved[i]:.3f} %)")  # fmt: skip
+    return changed, largest
+
+
 def converged_truth() -> None:
-    """Issue 11: outcome classes and peak lateral displacement of the 540-run matrix with the
-    elastic contact at the default tables and tolerance, with the tables' steps halved, with
-    rtol / 10; the runs that change at half steps again at quarter steps. Each changed run shows
-    when its flange contact first passed the maximum-angle point (s) and whether a wheel still
-    lost contact in the run's last RATTLE_WINDOW_S (R: it rattles in flange contact to the end)."""
+    """Issue 11: outcome classes and peak lateral displacement |y| of the 540-run matrix with the
+    elastic contact at the default tables and tolerance, with the tables' steps halved and with
+    rtol / 10 (:func:`_print_moves`); then the half-step largest moves and class changes at
+    quarter steps, with each step's move (um). Each run there shows its class, when its flange
+    contact first passed the maximum-angle point (s) and whether a wheel still lost contact in
+    the run's last RATTLE_WINDOW_S (R: it rattles in flange contact to the end)."""
     params = load_parameters("scale_rig")
     requests, truth_class = _alarm_matrix()
+    labels = [label for label, _ in requests]
 
     def classes_of(runs):
         return [truth_class.get(r.outcome.outcome, r.outcome.outcome) for r in runs]
@@ -428,43 +467,40 @@ def converged_truth() -> None:
     def tag(run):
         passed = run.outcome.max_angle_passed_s
         when = "-" if np.isnan(passed) else f"{passed:.3f}"
-        return f"{when}{' R' if _rattling_at_end(run) else ''}"
+        return f"{classes_of([run])[0]} ({when}{' R' if _rattling_at_end(run) else ''})"
 
-    base = _matrix_runs(params, requests, contact_model="elastic")
+    base = _matrix_runs(params, requests)
     classes = classes_of(base)
-    peak = np.array([np.abs(r.lateral_displacement_m).max() for r in base])
     counts = {c: classes.count(c) for c in sorted(set(classes))}
     rattling = sum(_rattling_at_end(r) for r in base)
     print(f"540-run rig matrix, elastic contact, default tables and rtol: {counts}; "
           f"{rattling} runs still rattling in their last {RATTLE_WINDOW_S} s")  # fmt: skip
-    for label, numerics in (
-        ("contact tables' steps halved", {"contact_step_scale": 0.5}),
-        ("rtol tightened tenfold (1e-7)", {"rtol": 1e-7}),
-    ):
-        runs = _matrix_runs(params, requests, contact_model="elastic", **numerics)
-        other = classes_of(runs)
-        changed = [i for i, (a, b) in enumerate(zip(classes, other, strict=True)) if a != b]
-        moved = np.abs(np.array([np.abs(r.lateral_displacement_m).max() for r in runs]) / peak - 1)
-        kept = np.delete(moved, changed)
-        print(
-            f"  {label}: {len(changed)} of {len(base)} runs change class "
-            f"({100 * len(changed) / len(base):.2f} %), peak |y| moves by at most "
-            f"{100 * moved.max():.3f} % (median {100 * np.median(moved):.4f} %; "
-            f"{100 * kept.max():.3f} % and {100 * np.median(kept):.4f} % over the others)"
-        )
-        quarter = {}
-        if "contact_step_scale" in numerics and changed:
-            subset = [requests[i] for i in changed]
-            extra = _matrix_runs(params, subset, contact_model="elastic", contact_step_scale=0.25)
-            quarter = dict(zip(changed, extra, strict=True))
-            agree = sum(classes_of([quarter[i]])[0] == other[i] for i in changed)
-            print(f"    at quarter steps {agree} of these {len(changed)} keep the half-step class")
-        for i in changed:
-            row = f"    {requests[i][0]}: {classes[i]} ({tag(base[i])})"
-            row += f" -> {other[i]} ({tag(runs[i])})"
-            if i in quarter:
-                row += f", x0.25 {classes_of([quarter[i]])[0]} ({tag(quarter[i])})"
-            print(row)
+    stop_m = params.stop_lateral_displacement_m
+    halved = _matrix_runs(params, requests, contact_step_scale=0.5)
+    print("  contact tables' steps halved: ", end="")
+    changed, largest = _print_moves(labels, base, halved, classes, classes_of(halved), stop_m)
+    tight = _matrix_runs(params, requests, rtol=1e-7)
+    print("  rtol tightened tenfold (1e-7): ", end="")
+    _print_moves(labels, base, tight, classes, classes_of(tight), stop_m)
+    subset = sorted({*largest, *changed})
+    quarter = _matrix_runs(params, [requests[i] for i in subset], contact_step_scale=0.25)
+    print(
+        "  at quarter steps, the half-step largest moves and class changes: class (max-angle "
+        "pass s) at x1 / x0.5 / x0.25; peak |y| at x1 / x0.5 / x0.25 and rtol 1e-7 (mm); "
+        "|y_1 - y_0.5| then |y_0.5 - y_0.25| (um; the latter in %)"
+    )
+    for i, run in zip(subset, quarter, strict=True):
+        y = _peak_y_m([base[i], halved[i], run, tight[i]])
+        print(f"    {labels[i]}: {tag(base[i])} / {tag(halved[i])} / {tag(run)}; "
+              f"{' / '.join(f'{1e3 * v:.4f}' for v in y[:3])}, {1e3 * y[3]:.4f}; "
+              f"{1e6 * abs(y[0] - y[1]):.1f} then {1e6 * abs(y[1] - y[2]):.1f} "
+              f"({100 * abs(y[2] / y[1] - 1):.3f} %)")  # fmt: skip
+    agree = sum(
+        classes_of([quarter[subset.index(i)]])[0] == classes_of([halved[i]])[0] for i in changed
+    )
+    print(
+        f"    {agree} of the {len(changed)} class changes keep the half-step class at quarter steps"
+    )
 
 
 def velocity_peaks(speed_mps: np.ndarray, end_at_return: bool) -> int | None:
