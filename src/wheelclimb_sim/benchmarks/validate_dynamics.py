@@ -477,8 +477,9 @@ def converged_truth() -> None:
           f"{rattling} runs still rattling in their last {RATTLE_WINDOW_S} s")  # fmt: skip
     stop_m = params.stop_lateral_displacement_m
     halved = _matrix_runs(params, requests, contact_step_scale=0.5)
+    half_classes = classes_of(halved)
     print("  contact tables' steps halved: ", end="")
-    changed, largest = _print_moves(labels, base, halved, classes, classes_of(halved), stop_m)
+    changed, largest = _print_moves(labels, base, halved, classes, half_classes, stop_m)
     tight = _matrix_runs(params, requests, rtol=1e-7)
     print("  rtol tightened tenfold (1e-7): ", end="")
     _print_moves(labels, base, tight, classes, classes_of(tight), stop_m)
@@ -495,9 +496,8 @@ def converged_truth() -> None:
               f"{' / '.join(f'{1e3 * v:.4f}' for v in y[:3])}, {1e3 * y[3]:.4f}; "
               f"{1e6 * abs(y[0] - y[1]):.1f} then {1e6 * abs(y[1] - y[2]):.1f} "
               f"({100 * abs(y[2] / y[1] - 1):.3f} %)")  # fmt: skip
-    agree = sum(
-        classes_of([quarter[subset.index(i)]])[0] == classes_of([halved[i]])[0] for i in changed
-    )
+    quarter_classes = dict(zip(subset, classes_of(quarter), strict=True))
+    agree = sum(quarter_classes[i] == half_classes[i] for i in changed)
     print(
         f"    {agree} of the {len(changed)} class changes keep the half-step class at quarter steps"
     )
