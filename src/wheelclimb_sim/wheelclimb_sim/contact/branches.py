@@ -40,6 +40,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from scipy.interpolate import PchipInterpolator
 
+from wheelclimb_sim.contact import table_cache
 from wheelclimb_sim.contact.geometry import (
     DEFAULT_FLANGE_ANGLE_THRESHOLD_RAD,
     ContactGeometry,
@@ -377,6 +378,14 @@ class ContactBranches:
             raise ValueError(f"contact step scale must lie in [0.05, 20], got {step_scale}")
         return _cached_build(_pair_key(pair), pair, float(step_scale))
 
+    @classmethod
+    def restored(cls, pair: ProfilePair, state: dict[str, object]) -> ContactBranches:
+        """The tables whose attributes (all but ``pair``) are ``state``: what table_cache
+        stores."""
+        tables = cls.__new__(cls)
+        vars(tables).update(state, pair=pair)
+        return tables
+
 
 def default_roll_step_rad(pair: ProfilePair, y_step_m: float) -> float:
     """Roll step: 4 y_step / gauge (1.4 mrad at both scales), where a wheel's contact moves by
@@ -407,10 +416,17 @@ _CACHE: dict[tuple[str, float], ContactBranches] = {}
 
 
 def _cached_build(key: str, pair: ProfilePair, step_scale: float) -> ContactBranches:
+    """Once per process in memory, once per machine on disk (table_cache.py)."""
     if (key, step_scale) not in _CACHE:
         y_step = default_step_m(pair) * step_scale
         roll_step = default_roll_step_rad(pair, default_step_m(pair)) * step_scale
-        _CACHE[key, step_scale] = ContactBranches(pair, y_step, roll_step)
+        settings = {"pair": key, "y_step_m": y_step, "roll_step_rad": roll_step}
+        _CACHE[key, step_scale] = table_cache.load_or_build(
+            "branches",
+            settings,
+            lambda: ContactBranches(pair, y_step, roll_step),
+            lambda state: ContactBranches.restored(pair, state),
+        )
     return _CACHE[key, step_scale]
 
 

@@ -47,6 +47,7 @@ from numpy.typing import ArrayLike, NDArray
 from scipy.interpolate import CubicSpline, PchipInterpolator
 from scipy.optimize import brentq, minimize_scalar
 
+from wheelclimb_sim.contact import table_cache
 from wheelclimb_sim.contact.hertz import hertz_coefficients, hertz_geometry
 from wheelclimb_sim.contact.profiles import (
     LEFT,
@@ -657,6 +658,14 @@ class ContactGeometry:
         step = default_step_m(pair) if step_m is None else step_m
         return _cached_build(_pair_key(pair), pair, step, y_max_m, flange_angle_threshold_rad)
 
+    @classmethod
+    def restored(cls, pair: ProfilePair, state: dict[str, object]) -> ContactGeometry:
+        """The table whose attributes (all but ``pair`` and the solver) are ``state``: what
+        table_cache stores; the solver is made afresh from the pair."""
+        table = cls.__new__(cls)
+        vars(table).update(state, pair=pair, _solver=GapSolver(pair))
+        return table
+
 
 def _pair_key(pair: ProfilePair) -> str:
     digest = hashlib.sha1()
@@ -680,9 +689,17 @@ _CACHE: dict[tuple, ContactGeometry] = {}
 def _cached_build(
     key: str, pair: ProfilePair, step_m: float, y_max_m: float | None, threshold: float
 ) -> ContactGeometry:
+    """Once per process in memory, once per machine on disk (table_cache.py)."""
     full_key = (key, step_m, y_max_m, threshold)
     if full_key not in _CACHE:
-        _CACHE[full_key] = ContactGeometry(pair, step_m, y_max_m, threshold)
+        settings = {"pair": key, "step_m": step_m, "y_max_m": y_max_m, "threshold_rad": threshold}
+        _CACHE[full_key] = table_cache.load_or_build(
+            "geometry",
+            settings,
+            lambda: ContactGeometry(pair, step_m, y_max_m, threshold),
+            lambda state: ContactGeometry.restored(pair, state),
+            transient=("pair", "_solver"),
+        )
     return _CACHE[full_key]
 
 
