@@ -168,6 +168,8 @@ def test_the_cache_directory_follows_the_environment(monkeypatch, tmp_path):
 
 
 class _Table:
+    NOT_STORED = ("pair",)
+
     def __init__(self, values: np.ndarray) -> None:
         self.values, self.scale, self.jumps, self.pair = values, 1.5, (0.25, -0.5), "transient"
 
@@ -227,18 +229,18 @@ def test_a_write_cut_short_leaves_no_file_under_the_tables_name(monkeypatch, tmp
     # A process killed while writing leaves at most its temporary file (dot-named, never read),
     # never a half table under the table's name: the name appears by os.replace only.
     monkeypatch.setenv(tc.CACHE_DIR_ENV, str(tmp_path))
-    real_savez = np.savez_compressed
+    real_savez = np.savez
 
     def killed(file, **arrays):
         real_savez(file, **arrays)
         file.truncate(100)
         raise KeyboardInterrupt  # what a kill signal does to the writer, short of SIGKILL
 
-    monkeypatch.setattr(tc.np, "savez_compressed", killed)
+    monkeypatch.setattr(tc.np, "savez", killed)
     with pytest.raises(KeyboardInterrupt):
         tc.load_or_build("toy", {"n": 3}, lambda: _Table(np.arange(3.0)), _restore)
     assert list(tmp_path.glob("*.npz")) == []
-    monkeypatch.setattr(tc.np, "savez_compressed", real_savez)
+    monkeypatch.setattr(tc.np, "savez", real_savez)
     tc.load_or_build("toy", {"n": 3}, lambda: _Table(np.arange(3.0)), _restore)
     (path,) = tmp_path.glob("*.npz")
     assert path.stat().st_mode & 0o777 == 0o644

@@ -228,6 +228,8 @@ class ContactBranches:
     ``flange_tip_wheel_y_m``, ``centred_rolling_radius_m`` and ``flange_height_m``.
     """
 
+    NOT_STORED = ("pair",)  # by table_cache: given
+
     def __init__(
         self,
         pair: ProfilePair,
@@ -380,8 +382,8 @@ class ContactBranches:
 
     @classmethod
     def restored(cls, pair: ProfilePair, state: dict[str, object]) -> ContactBranches:
-        """The tables whose attributes (all but ``pair``) are ``state``: what table_cache
-        stores."""
+        """The tables whose attributes but ``NOT_STORED`` are ``state`` (what table_cache
+        stores)."""
         tables = cls.__new__(cls)
         vars(tables).update(state, pair=pair)
         return tables

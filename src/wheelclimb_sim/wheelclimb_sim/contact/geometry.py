@@ -430,6 +430,8 @@ class ContactGeometry:
     ``flange_angle_threshold_rad`` (contact angle above which a contact counts as flange contact).
     """
 
+    NOT_STORED = ("pair", "_solver")  # by table_cache: given, and made afresh from the pair
+
     def __init__(
         self,
         pair: ProfilePair,
@@ -660,8 +662,8 @@ class ContactGeometry:
 
     @classmethod
     def restored(cls, pair: ProfilePair, state: dict[str, object]) -> ContactGeometry:
-        """The table whose attributes (all but ``pair`` and the solver) are ``state``: what
-        table_cache stores; the solver is made afresh from the pair."""
+        """The table whose attributes but ``NOT_STORED`` are ``state`` (what table_cache
+        stores); the solver is made afresh from the pair."""
         table = cls.__new__(cls)
         vars(table).update(state, pair=pair, _solver=GapSolver(pair))
         return table
@@ -698,7 +700,6 @@ def _cached_build(
             settings,
             lambda: ContactGeometry(pair, step_m, y_max_m, threshold),
             lambda state: ContactGeometry.restored(pair, state),
-            transient=("pair", "_solver"),
         )
     return _CACHE[full_key]
 

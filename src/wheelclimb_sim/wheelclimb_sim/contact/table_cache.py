@@ -11,7 +11,8 @@ to bump it); the price is a rebuild after edits that would not have changed the 
 
 Location: ``$WHEELCLIMB_CACHE_DIR`` if set (empty or ``off``: no cache), else
 ``$XDG_CACHE_HOME/wheelclimb``, else ``~/.cache/wheelclimb``. One ``.npz`` file a table
-(numpy's zip, compressed; CRC-32 checked on reading), written to a temporary file and renamed
+(numpy's zip, uncompressed: compression halves the 33 MB of the rig's branch tables but costs
+more time than the load; CRC-32 checked on reading), written to a temporary file and renamed
 into place (``os.replace``), so a killed process or processes writing at once never leave a
 half file. A file that cannot be read, or whose stored key is not the one asked for, is
 rebuilt and rewritten with a :class:`TableCacheWarning`; so is a table when the directory
@@ -92,12 +93,11 @@ def load_or_build(
     settings: Mapping[str, str | float | None],
     build: Callable[[], T],
     restore: Callable[[dict[str, object]], T],
-    transient: tuple[str, ...] = ("pair",),
 ) -> T:
     """The table of ``kind`` for ``settings``: read from the cache, else built and stored.
 
-    ``build()`` makes the table; its attributes except ``transient`` ones (arrays, floats,
-    tuples of floats) are stored; ``restore(attributes)`` makes a table from them.
+    ``build()`` makes the table; its attributes (arrays, floats, tuples of floats) but those
+    its class names in ``NOT_STORED`` are stored; ``restore(attributes)`` makes a table of them.
     """
     directory = cache_dir()
     if directory is None:
@@ -108,7 +108,7 @@ def load_or_build(
     if state is not None:
         return restore(state)
     table = build()
-    _write(path, key, {k: v for k, v in vars(table).items() if k not in transient})
+    _write(path, key, {k: v for k, v in vars(table).items() if k not in type(table).NOT_STORED})
     return table
 
 
@@ -162,7 +162,7 @@ def _write(path: Path, key: str, state: Mapping[str, object]) -> None:
             dir=path.parent, prefix=f".{path.stem}-", suffix=".tmp", delete=False
         ) as handle:
             temporary = Path(handle.name)
-            np.savez_compressed(
+            np.savez(
                 handle, **arrays, **{_KEY_ENTRY: np.asarray(key), _TYPES_ENTRY: np.asarray(types)}
             )
         temporary.chmod(0o644)  # as any cache file (the temporary file's own mode is 0600)
