@@ -202,9 +202,14 @@ def test_another_format_key_is_a_miss_and_a_foreign_file_is_rebuilt(monkeypatch,
     assert len(calls) == 3
 
 
-def test_a_disabled_cache_builds_every_time_and_touches_no_file(monkeypatch, tmp_path):
-    monkeypatch.setenv(tc.CACHE_DIR_ENV, "off")
-    monkeypatch.chdir(tmp_path)
+@pytest.mark.parametrize("why", ["off", "sources unreadable"])
+def test_a_disabled_cache_builds_every_time_and_touches_no_file(monkeypatch, tmp_path, why):
+    if why == "off":
+        monkeypatch.setenv(tc.CACHE_DIR_ENV, "off")
+        monkeypatch.chdir(tmp_path)
+    else:  # a zipped install: no format key to trust
+        monkeypatch.setenv(tc.CACHE_DIR_ENV, str(tmp_path))
+        monkeypatch.setattr(tc, "format_key", lambda: None)
     calls = []
 
     def build() -> _Table:

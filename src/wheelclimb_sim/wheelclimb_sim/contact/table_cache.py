@@ -83,9 +83,11 @@ def source_key(sources: Iterable[Path]) -> str:
 
 
 @functools.cache
-def format_key() -> str:
-    """The format/version part of every key: :func:`source_key` of this package's modules."""
-    return source_key(Path(__file__).parent.glob("*.py"))
+def format_key() -> str | None:
+    """The format/version part of every key: :func:`source_key` of this package's modules;
+    None (no cache) when they cannot be read as files (a zipped install)."""
+    sources = list(Path(__file__).parent.glob("*.py"))
+    return source_key(sources) if Path(__file__) in sources else None
 
 
 def load_or_build(
@@ -100,7 +102,7 @@ def load_or_build(
     its class names in ``NOT_STORED`` are stored; ``restore(attributes)`` makes a table of them.
     """
     directory = cache_dir()
-    if directory is None:
+    if directory is None or format_key() is None:
         return build()
     key = json.dumps({"kind": kind, **settings, "format": format_key()}, sort_keys=True)
     path = directory / f"{kind}-{hashlib.sha256(key.encode()).hexdigest()[:32]}.npz"
