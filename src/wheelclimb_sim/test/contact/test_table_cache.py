@@ -121,7 +121,7 @@ def test_a_damaged_file_is_rebuilt_with_a_warning(stored, cache, monkeypatch, da
     assert_same_attributes(branches_and_geometry()[0], stored[1])  # and read again
 
 
-def test_the_format_key_follows_every_byte_of_the_package_source(tmp_path):
+def test_the_format_key_changes_with_the_table_code(tmp_path):
     package = Path(tc.__file__).parent
     for source in package.glob("*.py"):
         shutil.copy(source, tmp_path / source.name)
