@@ -4,7 +4,9 @@ foreign and stale files are rebuilt; the directory follows the environment; writ
 from __future__ import annotations
 
 import ast
+import os
 import shutil
+import time
 from pathlib import Path
 
 import numpy as np
@@ -259,3 +261,32 @@ def test_a_table_attribute_that_cannot_be_stored_is_an_error(monkeypatch, tmp_pa
     table.name = "a string"
     with pytest.raises(TypeError, match="'name'"):
         tc.load_or_build("toy", {"n": 3}, lambda: table, _restore)
+
+
+def test_writing_removes_unused_tables_and_orphans_and_nothing_else(monkeypatch, tmp_path):
+    # Stale code versions would otherwise pile up (33 MB a rig branch table): a table file not
+    # read or written for UNUSED_DAYS and a killed writer's temporary file older than an hour
+    # go when a table is next written; a table in use, and files not named by the cache, stay.
+    monkeypatch.setenv(tc.CACHE_DIR_ENV, str(tmp_path))
+    tc.load_or_build("toy", {"n": 1}, lambda: _Table(np.arange(1.0)), _restore)
+    (in_use,) = tmp_path.glob("toy-*.npz")
+    days = 86400.0
+    old = time.time() - (tc.UNUSED_DAYS + 1.0) * days
+    names = {
+        "stale": "branches-" + "0" * 32 + ".npz",
+        "orphan": ".branches-" + "1" * 32 + "-abc_123.tmp",
+        "fresh orphan": ".branches-" + "2" * 32 + "-x.tmp",
+        "foreign": "my-data.npz",
+        "foreign tmp": ".notes.tmp",
+    }
+    for label, name in names.items():
+        (tmp_path / name).write_bytes(b"")
+        mtime = time.time() - 600.0 if label == "fresh orphan" else old
+        os.utime(tmp_path / name, (mtime, mtime))
+    os.utime(in_use, (old, old))
+    tc.load_or_build("toy", {"n": 1}, lambda: pytest.fail("built"), _restore)  # read: in use
+    tc.load_or_build("toy", {"n": 2}, lambda: _Table(np.arange(2.0)), _restore)  # a write
+    left = {path.name for path in tmp_path.iterdir()}
+    assert names["stale"] not in left and names["orphan"] not in left
+    assert {in_use.name, names["fresh orphan"], names["foreign"], names["foreign tmp"]} <= left
+    assert len(left) == 5  # and the new table

@@ -16,18 +16,24 @@ more time than the load; CRC-32 checked on reading), written to a temporary file
 into place (``os.replace``), so a killed process or processes writing at once never leave a
 half file. A file that cannot be read, or whose stored key is not the one asked for, is
 rebuilt and rewritten with a :class:`TableCacheWarning`; so is a table when the directory
-cannot be written (then it is only not stored).
+cannot be written (then it is only not stored). Reading a file refreshes its time; whenever a
+table is written, table files unused for ``UNUSED_DAYS`` (older code, other steps or pairs)
+and temporary files a killed writer left are removed, so the directory does not grow without
+bound. Only file names of this module's pattern are ever removed.
 """
 
 from __future__ import annotations
 
+import contextlib
 import functools
 import hashlib
 import json
 import os
 import platform
+import re
 import sys
 import tempfile
+import time
 import warnings
 import zipfile
 import zlib
@@ -41,6 +47,9 @@ import scipy
 
 CACHE_DIR_ENV = "WHEELCLIMB_CACHE_DIR"
 _DISABLED = ("", "off")
+UNUSED_DAYS = 30.0
+_ORPHAN_S = 3600.0  # a temporary file this old was left by a killed writer (writes take < 1 s)
+_FILE_NAME = re.compile(r"[a-z]+-[0-9a-f]{32}\.npz|(?P<temporary>\.[a-z]+-[0-9a-f]{32}-\w+\.tmp)")
 _KEY_ENTRY = "__key__"
 _TYPES_ENTRY = "__types__"
 # Attribute types a stored table may hold, and how each comes back exactly (float64 bits).
@@ -108,9 +117,12 @@ def load_or_build(
     path = directory / f"{kind}-{hashlib.sha256(key.encode()).hexdigest()[:32]}.npz"
     state = _read(path, key)
     if state is not None:
+        with contextlib.suppress(OSError):  # gone meanwhile, or a read-only cache
+            os.utime(path)  # in use: kept by _prune
         return restore(state)
     table = build()
-    _write(path, key, {k: v for k, v in vars(table).items() if k not in type(table).NOT_STORED})
+    if _write(path, key, {k: v for k, v in vars(table).items() if k not in type(table).NOT_STORED}):
+        _prune(directory)
     return table
 
 
@@ -153,7 +165,7 @@ def _encode(name: str, value: object) -> tuple[str, np.ndarray]:
     raise TypeError(f"table attribute {name!r} of type {type(value).__name__} cannot be stored")
 
 
-def _write(path: Path, key: str, state: Mapping[str, object]) -> None:
+def _write(path: Path, key: str, state: Mapping[str, object]) -> bool:
     encoded = {name: _encode(name, value) for name, value in state.items()}
     arrays = {name: array for name, (_, array) in encoded.items()}
     types = json.dumps({name: kind for name, (kind, _) in encoded.items()})
@@ -169,9 +181,24 @@ def _write(path: Path, key: str, state: Mapping[str, object]) -> None:
             )
         temporary.chmod(0o644)  # as any cache file (the temporary file's own mode is 0600)
         os.replace(temporary, path)
+        return True
     except OSError as error:
         warnings.warn(
             f"contact table cache {path} not written ({error})", TableCacheWarning, stacklevel=4
         )
         if temporary is not None:
             temporary.unlink(missing_ok=True)
+        return False
+
+
+def _prune(directory: Path) -> None:
+    """Remove this module's files unused for UNUSED_DAYS, and temporary ones of killed writers."""
+    now = time.time()
+    for path in directory.iterdir():
+        match = _FILE_NAME.fullmatch(path.name)
+        if match is None:
+            continue
+        limit_s = _ORPHAN_S if match["temporary"] else UNUSED_DAYS * 86400.0
+        with contextlib.suppress(OSError):  # removed meanwhile by another process
+            if now - path.stat().st_mtime > limit_s:
+                path.unlink()
