@@ -184,7 +184,10 @@ def _write(path: Path, key: str, state: Mapping[str, object]) -> bool:
         return True
     except OSError as error:
         warnings.warn(
-            f"contact table cache {path} not written ({error})", TableCacheWarning, stacklevel=4
+            f"contact table cache {path} not written ({error}); {CACHE_DIR_ENV}=<dir> moves "
+            f"the cache, {CACHE_DIR_ENV}=off turns it off",
+            TableCacheWarning,
+            stacklevel=4,
         )
         if temporary is not None:
             temporary.unlink(missing_ok=True)
