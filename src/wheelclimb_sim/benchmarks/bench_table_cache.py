@@ -78,8 +78,7 @@ def _pair_rows(name: str) -> None:
         )
         _print("geometry", name, scale, table.y_grid_m.size, figures)
     for scale in STEP_SCALES:
-        y_step = cg.default_step_m(pair) * scale
-        roll_step = cb.default_roll_step_rad(pair, cg.default_step_m(pair)) * scale
+        y_step, roll_step = cb.default_steps(pair, scale)
         table, figures = _measure(
             "branches",
             {"pair": key, "y_step_m": y_step, "roll_step_rad": roll_step},

@@ -238,7 +238,7 @@ class ContactBranches:
         flange_angle_threshold_rad: float = DEFAULT_FLANGE_ANGLE_THRESHOLD_RAD,
     ) -> None:
         if y_step_m is None:
-            y_step_m = default_step_m(pair)
+            y_step_m = default_steps(pair)[0]
         if roll_step_rad is None:
             roll_step_rad = default_roll_step_rad(pair, y_step_m)
         if not (math.isfinite(y_step_m) and 1e-6 <= y_step_m <= 5e-3):
@@ -389,9 +389,23 @@ class ContactBranches:
         return tables
 
 
+#: The y step as a fraction of the rigid table's (geometry.default_step_m): 0.05 mm on the rig,
+#: 0.25 mm at full scale, so that the 75 deg face (0.21 mm wide on the rig) spans four cells; at
+#: two its end was rounded (74.3-74.7 deg) and climbs reaching it moved their peak |y| by up to
+#: 3.9 % with the steps halved (docs/validation.md, "Converged truth").
+Y_STEP_FRACTION = 0.5
+
+
+def default_steps(pair: ProfilePair, step_scale: float = 1.0) -> tuple[float, float]:
+    """The tables' (y step m, roll step rad), each the default times ``step_scale``."""
+    y_step_m = Y_STEP_FRACTION * default_step_m(pair)
+    return y_step_m * step_scale, default_roll_step_rad(pair, y_step_m) * step_scale
+
+
 def default_roll_step_rad(pair: ProfilePair, y_step_m: float) -> float:
-    """Roll step: 4 y_step / gauge (1.4 mrad at both scales), where a wheel's contact moves by
-    about twice the y step; the gap's exact roll slope keeps the Hermite error far below."""
+    """Roll step: 4 y_step / gauge (0.7 mrad at both scales by default), where a wheel's
+    contact moves by about twice the y step; the gap's exact roll slope keeps the Hermite error
+    far below."""
     return 4.0 * y_step_m / pair.gauge_m
 
 
@@ -420,8 +434,7 @@ _CACHE: dict[tuple[str, float], ContactBranches] = {}
 def _cached_build(key: str, pair: ProfilePair, step_scale: float) -> ContactBranches:
     """Once per process in memory, once per machine on disk (table_cache.py)."""
     if (key, step_scale) not in _CACHE:
-        y_step = default_step_m(pair) * step_scale
-        roll_step = default_roll_step_rad(pair, default_step_m(pair)) * step_scale
+        y_step, roll_step = default_steps(pair, step_scale)
         settings = {"pair": key, "y_step_m": y_step, "roll_step_rad": roll_step}
         _CACHE[key, step_scale] = table_cache.load_or_build(
             "branches",
