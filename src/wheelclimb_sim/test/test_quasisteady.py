@@ -421,7 +421,7 @@ def test_elastic_rig_axle_limits_and_the_curve_past_self_locking() -> None:
     params = load_parameters("scale_rig")
     model = quasisteady.model_from_parameters(params, "elastic")
     limit = derailment_limit(model, np.deg2rad([3.0, 0.0, -3.0]))
-    np.testing.assert_allclose(limit.axle_lv_limit[:2], [0.676, 1.265], rtol=2e-2)
+    np.testing.assert_allclose(limit.axle_lv_limit[:2], [0.678, 1.267], rtol=2e-2)
     assert np.isinf(limit.axle_lv_limit[2])
     curve = quasisteady.quasisteady_limit_curve(params, contact_model="elastic")
     axle, _ = curve(np.deg2rad([3.0, 0.0, -3.0]))

@@ -11,7 +11,7 @@ to bump it); the price is a rebuild after edits that would not have changed the 
 
 Location: ``$WHEELCLIMB_CACHE_DIR`` if set (empty or ``off``: no cache), else
 ``$XDG_CACHE_HOME/wheelclimb``, else ``~/.cache/wheelclimb``. One ``.npz`` file a table
-(numpy's zip, uncompressed: compression halves the 33 MB of the rig's branch tables but costs
+(numpy's zip, uncompressed: compression halves the rig's branch tables (129 MB) but costs
 more time than the load; CRC-32 checked on reading), written to a temporary file and renamed
 into place (``os.replace``), so a killed process or processes writing at once never leave a
 half file. A file that cannot be read, or whose stored key is not the one asked for, is
