@@ -78,8 +78,10 @@ def test_flange_branch_rises_to_the_face_angle_and_falls_on_the_tip(full):
     angle = flange.contact_angle_rad[:, cb.FLANGE]
     peak = int(np.argmax(angle))
     assert angle[peak] == pytest.approx(full.flange_max_angle_rad, abs=math.radians(0.05))
-    assert np.all(np.diff(angle[: peak + 1]) > -1e-6)
-    assert np.all(np.diff(angle[peak:]) < 1e-6)
+    # To the scatter of the profile's own sampled surface angle on the face (4e-5 rad), which
+    # the flange angle follows (the table stores its departure from it).
+    assert np.all(np.diff(angle[: peak + 1]) > -1e-4)
+    assert np.all(np.diff(angle[peak:]) < 1e-4)
     wheel_y = flange.wheel_local_y_m[:, cb.FLANGE]
     assert wheel_y[peak] > full.flange_max_angle_wheel_y_m - 0.5e-3  # the face, not the tip
     near_apex = np.abs(wheel_y - full.flange_tip_wheel_y_m) < 1e-3
@@ -110,6 +112,28 @@ def test_flange_point_near_the_maximum_angle_point_is_the_direct_solves():
     error = np.abs(found - direct)[near]
     assert np.max(error) < 20e-6
     assert np.median(error) < 5e-6
+
+
+def test_flange_angle_keeps_the_face_angle_up_to_the_faces_end():
+    # The flange angle has a kink where the contact leaves the 75 deg face for the tip arc (the
+    # wheel's curvature jumps from 0 to 350 1/m); interpolated across a table cell it was rounded
+    # by up to 0.4-0.5 deg at the rig's default steps (0.26 deg at half steps) on the face's last
+    # 30 um, and climbs that linger there moved with the steps (validation.md, "Converged
+    # truth"). Stored relative to the wheel's surface angle at the contact point, it keeps the
+    # direct solve's angle (GapSolver on every wheel sample, no interpolation) to 0.1 deg: the
+    # direct solve itself scatters by 0.04 deg about the face angle plus roll (its least gap
+    # found among the wheel's samples). Same patch as the test above.
+    table = cb.builtin_branches("scale_rig")
+    solver = GapSolver(table.pair)
+    rng = np.random.default_rng(1)
+    y, roll = rng.uniform(-2.35e-3, -2.0e-3, 600), rng.uniform(-4e-3, 0.0, 600)
+    direct = [solver.contact(1, a, b, table.split_wheel_y_m) for a, b in zip(y, roll, strict=True)]
+    from_end = np.array([c.wheel_local_y_m for c in direct]) - table.flange_max_angle_wheel_y_m
+    on_face_end = (from_end > 0.0) & (from_end < 30e-6)
+    assert on_face_end.sum() > 20
+    angle = table.evaluate(y, roll, 1).contact_angle_rad[:, cb.FLANGE]
+    error = angle - np.array([c.rail_angle_rad for c in direct])
+    assert np.max(np.abs(error[on_face_end])) < math.radians(0.1)
 
 
 def test_gap_slopes_are_the_tables_derivatives(full):
@@ -154,15 +178,28 @@ def test_wheels_are_mirror_images(full):
 
 
 def test_kernel_is_c1_across_nodes_and_clamps(full):
-    table, y0, dy, r0, dr = full.kernel_data()
+    data = full.kernel_data()
+    table, y0, dy, r0 = data[:4]
     out = np.empty(cb.N_COLUMNS)
 
     def at(y: float, roll: float) -> np.ndarray:
-        cb.evaluate_branches(table, y0, dy, r0, dr, 0, y, roll, out)
+        cb.evaluate_branches(*data, 0, y, roll, out)
         return out.copy()
 
+    def node(i: int, j: int) -> np.ndarray:
+        # The stored angles are departures from the rolled wheel surface angle (module doc).
+        values = table[0, i, j, 0].copy()
+        angle, wheel_y = list(cb._ANGLE_COLUMNS), list(cb._WHEEL_Y_COLUMNS)
+        values[angle] = cb._slope_angle(
+            values[angle]
+            + cb._surface_angles(
+                *full.kernel_data()[5:], 0, values[wheel_y], np.full(2, full.roll_grid_rad[j])
+            )
+        )
+        return values
+
     node_y, node_r = full.y_grid_m[150], full.roll_grid_rad[20]
-    np.testing.assert_allclose(at(node_y, node_r), table[0, 150, 20, 0], rtol=1e-12, atol=1e-15)
+    np.testing.assert_allclose(at(node_y, node_r), node(150, 20), rtol=1e-12, atol=1e-15)
     eps = 1e-9 * dy
     below, above = at(node_y - eps, node_r), at(node_y + eps, node_r)
     np.testing.assert_allclose(below, above, rtol=1e-6, atol=1e-12)
@@ -170,7 +207,7 @@ def test_kernel_is_c1_across_nodes_and_clamps(full):
     slope_above = (at(node_y + 1e3 * eps, node_r) - at(node_y + eps, node_r)) / (999 * eps)
     scale = np.abs(table[0, 150, 20, 1]) + 1.0
     assert np.all(np.abs(slope_below - slope_above) < 1e-3 * scale)
-    np.testing.assert_array_equal(at(y0 - 1.0, r0 - 1.0), table[0, 0, 0, 0])
+    np.testing.assert_array_equal(at(y0 - 1.0, r0 - 1.0), node(0, 0))
 
 
 def test_evaluate_rejects_bad_input_and_builds_are_cached(full):

@@ -181,11 +181,13 @@ def _tables_ending_at(monkeypatch, edge_m: float) -> None:
 
 def test_a_step_past_the_tables_edge_is_halved(rig_limit, monkeypatch) -> None:
     # Tables ending at the rig's 4 mm stop (the outcome derails there anyway): the path to the
-    # fold (y ~ 2.2 mm) stays inside, but with coarse steps (max_step 1) a corrector overshoots
-    # past 4 mm. Halving the step reaches the same fold as the default steps do, to 1e-5 (the
-    # fold is located on its step: test_the_fold_does_not_depend_on_the_continuation_step).
+    # fold (y ~ 2.2 mm) stays inside, but with coarse steps (max_step 5: three right-hand sides
+    # past the edge on the way, 18 Dec; max_step 1 no longer passes it since the contact angle is
+    # stored relative to the wheel's surface angle) a corrector overshoots past 4 mm. Halving
+    # the step reaches the same fold as the default steps do, to 1e-5 (the fold is located on
+    # its step: test_the_fold_does_not_depend_on_the_continuation_step).
     _tables_ending_at(monkeypatch, RIG.stop_lateral_displacement_m)
-    coarse = elastic_limit(RIG, max_step=1.0)
+    coarse = elastic_limit(RIG, max_step=5.0)
     assert coarse.end == "fold" and coarse.mode == "climb"
     assert coarse.load_factor == pytest.approx(rig_limit.load_factor, rel=1e-5)
     assert np.all(np.abs(coarse.lateral_m) <= RIG.stop_lateral_displacement_m)

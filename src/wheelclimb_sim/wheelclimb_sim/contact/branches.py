@@ -24,7 +24,13 @@ SADDLE: where it lies under the rail the two lobes of overlap have merged, and
 split, or two lobes merging, changes no force abruptly.
 
 Interpolation: bicubic Hermite (C1) on a uniform (y_rel, phi) grid, node slopes exact for the
-gap and shape-preserving for the other fields; :func:`evaluate_branches` (numba) is
+gap and shape-preserving for the other fields. The contact angle is stored as its departure from
+the wheel's surface angle at the contact point turned by the roll, delta - (alpha_w(s) -+ phi)
+(zero at a tangency), and the kernel adds back alpha_w at the interpolated wheel coordinate s:
+the angle's kinks where the wheel's arcs meet (the flange face's end, where the angle leaves
+its 75 deg plateau for the tip arc) then sit at their place on the profile instead of being
+rounded across a table cell at any step (alpha_w: cubic Hermite through the wheel's samples,
+PCHIP slopes). :func:`evaluate_branches` (numba) is
 the kernel the right-hand side calls, :meth:`ContactBranches.evaluate` the same kernel for arrays.
 Outside the grid the kernel clamps to the edge (the caller's outcome events end a run before).
 """
@@ -93,6 +99,10 @@ def column(branch: int, name: str) -> int:
     return branch * N_BRANCH_FIELDS + BRANCH_INDEX[name]
 
 
+_ANGLE_COLUMNS = (column(TREAD, "contact_angle_rad"), column(FLANGE, "contact_angle_rad"))
+_WHEEL_Y_COLUMNS = (column(TREAD, "wheel_local_y_m"), column(FLANGE, "wheel_local_y_m"))
+
+
 # ---------------------------------------------------------------------------------------------
 # Kernels
 
@@ -121,12 +131,51 @@ def _cell(value, start, step, n):
 
 
 @numba.njit(cache=True)
-def evaluate_branches(table, y0_m, dy_m, roll0_rad, droll_rad, side, y_rel_m, roll_rad, out):
+def _surface_angle_rad(wheel_y_m, wheel_angle_rad, wheel_angle_slope, side, local_y_m, roll_rad):
+    """The wheel's surface angle at wheel-local ``local_y_m`` in the track frame (rolled): cubic
+    Hermite (C1) through the wheel's samples with their (PCHIP) slopes, clamped at its ends."""
+    n = wheel_y_m.shape[0]
+    k = min(max(np.searchsorted(wheel_y_m, local_y_m) - 1, 0), n - 2)
+    h = wheel_y_m[k + 1] - wheel_y_m[k]
+    a0, a1, b0, b1 = _hermite_basis(min(max((local_y_m - wheel_y_m[k]) / h, 0.0), 1.0), h)
+    angle = (
+        a0 * wheel_angle_rad[k] + a1 * wheel_angle_slope[k]
+        + b0 * wheel_angle_rad[k + 1] + b1 * wheel_angle_slope[k + 1]
+    )  # fmt: skip
+    return angle + (1.0 - 2.0 * side) * roll_rad
+
+
+@numba.njit(cache=True)
+def _surface_angles(wheel_y_m, wheel_angle_rad, wheel_angle_slope, side, local_y_m, roll_rad):
+    """:func:`_surface_angle_rad` of each (local_y_m, roll_rad) pair (1-D arrays)."""
+    out = np.empty(local_y_m.shape[0])
+    for k in range(out.shape[0]):
+        out[k] = _surface_angle_rad(
+            wheel_y_m, wheel_angle_rad, wheel_angle_slope, side, local_y_m[k], roll_rad[k]
+        )
+    return out
+
+
+def _slope_angle(angle_rad):
+    """``angle_rad`` as the slope angle of a line, in [-pi/2, pi/2) (the rail angles' range)."""
+    return (angle_rad + 0.5 * math.pi) % math.pi - 0.5 * math.pi
+
+
+_slope_angle_kernel = numba.njit(cache=True)(_slope_angle)
+
+
+@numba.njit(cache=True)
+def evaluate_branches(
+    table, y0_m, dy_m, roll0_rad, droll_rad, wheel_y_m, wheel_angle_rad, wheel_angle_slope,
+    side, y_rel_m, roll_rad, out,
+):  # fmt: skip
     """Both branches of wheel ``side`` at (y_rel, roll) into ``out[N_COLUMNS]`` (bicubic C1).
 
     ``table[side, iy, iroll, d, column]`` holds node values (d = 0), d/dy (1), d/droll (2) and
     d2/dy droll (3) on the uniform grid ``y0 + iy dy``, ``roll0 + iroll droll``; clamped at
-    its edges.
+    its edges. The angle columns hold the departure from the wheel's surface angle
+    (``wheel_angle_rad`` and its slope at ascending ``wheel_y_m``), added back here (module
+    docstring).
     """
     ny = table.shape[1]
     nr = table.shape[2]
@@ -144,6 +193,19 @@ def evaluate_branches(table, y0_m, dy_m, roll0_rad, droll_rad, side, y_rel_m, ro
             + c1 * (a0 * n00[2, col] + a1 * n00[3, col] + b0 * n10[2, col] + b1 * n10[3, col])
             + d0 * (a0 * n01[0, col] + a1 * n01[1, col] + b0 * n11[0, col] + b1 * n11[1, col])
             + d1 * (a0 * n01[2, col] + a1 * n01[3, col] + b0 * n11[2, col] + b1 * n11[3, col])
+        )
+    clamped_roll = roll0_rad + (j + u) * droll_rad
+    for branch in range(N_BRANCHES):
+        out[_ANGLE_COLUMNS[branch]] = _slope_angle_kernel(
+            out[_ANGLE_COLUMNS[branch]]
+            + _surface_angle_rad(
+                wheel_y_m,
+                wheel_angle_rad,
+                wheel_angle_slope,
+                side,
+                out[_WHEEL_Y_COLUMNS[branch]],
+                clamped_roll,
+            )
         )
 
 
@@ -168,9 +230,14 @@ def branch_penetrations(tread_gap_m, flange_gap_m, saddle_gap_m, shift_m):
 
 
 @numba.njit(cache=True)
-def _evaluate_many(table, y0, dy, r0, dr, side, y_rel, roll, out):
+def _evaluate_many(
+    table, y0, dy, r0, dr, wheel_y, wheel_angle, wheel_slope, side, y_rel, roll, out
+):
     for k in range(y_rel.shape[0]):
-        evaluate_branches(table, y0, dy, r0, dr, side, y_rel[k], roll[k], out[k])
+        evaluate_branches(
+            table, y0, dy, r0, dr, wheel_y, wheel_angle, wheel_slope, side, y_rel[k], roll[k],
+            out[k],
+        )  # fmt: skip
 
 
 # ---------------------------------------------------------------------------------------------
@@ -271,6 +338,19 @@ class ContactBranches:
         for branch in (TREAD, FLANGE):
             values[..., column(branch, "gap_m")] -= centre
         values[..., SADDLE_COLUMN] -= centre
+        self.wheel_y_m, order = np.unique(wheel.lateral_m, return_index=True)  # ascending
+        # Continuous where the profile's tangent turns past vertical (angles are mod pi).
+        self.wheel_angle_rad = np.unwrap(wheel.angle_rad[order], period=math.pi)
+        self.wheel_angle_slope = PchipInterpolator(self.wheel_y_m, self.wheel_angle_rad)(
+            self.wheel_y_m, 1
+        )
+        roll_at = np.broadcast_to(self.roll_grid_rad, (ny, nr)).ravel()
+        for side in (0, 1):
+            for branch in (TREAD, FLANGE):
+                angle = values[side, ..., column(branch, "contact_angle_rad")]
+                wheel_y = values[side, ..., column(branch, "wheel_local_y_m")].ravel()
+                surface = _surface_angles(*self._wheel_angle_data(), side, wheel_y, roll_at)
+                angle[:] = _slope_angle(angle - surface.reshape(ny, nr))
         self.centred_rolling_radius_m = float(
             values[0, (ny - 1) // 2, (nr - 1) // 2, column(TREAD, "rolling_radius_m")]
         )
@@ -346,10 +426,15 @@ class ContactBranches:
 
     # -- use ------------------------------------------------------------------------------
 
-    def kernel_data(self) -> tuple[NDArray[np.float64], float, float, float, float]:
-        """(table, y0_m, dy_m, roll0_rad, droll_rad) for :func:`evaluate_branches`."""
+    def _wheel_angle_data(self) -> tuple[NDArray, NDArray, NDArray]:
+        return self.wheel_y_m, self.wheel_angle_rad, self.wheel_angle_slope
+
+    def kernel_data(self) -> tuple:
+        """(table, y0_m, dy_m, roll0_rad, droll_rad, wheel_y_m, wheel_angle_rad,
+        wheel_angle_slope) for :func:`evaluate_branches`."""
         y, r = self.y_grid_m, self.roll_grid_rad
-        return self._table, float(y[0]), float(y[1] - y[0]), float(r[0]), float(r[1] - r[0])
+        steps = float(y[0]), float(y[1] - y[0]), float(r[0]), float(r[1] - r[0])
+        return self._table, *steps, *self._wheel_angle_data()
 
     def evaluate(self, y_rel_m: ArrayLike, roll_rad: ArrayLike, side: int) -> BranchState:
         """Both branches of wheel ``side`` (0 left, 1 right) at (y_rel, roll), any shapes."""
@@ -364,8 +449,7 @@ class ContactBranches:
             if value.size and (value.min() < grid[0] or value.max() > grid[-1]):
                 raise ValueError(f"{name} outside the table [{grid[0]:.6g}, {grid[-1]:.6g}]")
         out = np.empty((y.size, N_COLUMNS))
-        table, y0, dy, r0, dr = self.kernel_data()
-        _evaluate_many(table, y0, dy, r0, dr, side, y.ravel().copy(), roll.ravel().copy(), out)
+        _evaluate_many(*self.kernel_data(), side, y.ravel().copy(), roll.ravel().copy(), out)
         out = out.reshape((*y.shape, N_COLUMNS))
         fields = {
             name: np.stack([out[..., column(b, name)] for b in (TREAD, FLANGE)], axis=-1)
@@ -414,8 +498,8 @@ def _hermite_table(values: NDArray, y: NDArray, roll: NDArray) -> NDArray:
 
     The gap takes its exact slopes (and the roll difference of its y slope as the cross term);
     the other fields take shape-preserving (PCHIP) slopes along each axis and no cross term, so
-    that, e.g., the flange angle never overshoots the face angle where its contact point passes
-    from the root arc to the face and on to the tip arc within a few cells.
+    that, e.g., the wheel coordinate of the flange point, whose slope changes where the point
+    passes from the root arc to the face and on to the tip arc, never overshoots.
     """
     d_y = PchipInterpolator(y, values, axis=1).derivative()(y)
     d_r = PchipInterpolator(roll, values, axis=2).derivative()(roll)

@@ -138,8 +138,8 @@ _WHEEL_Y = BRANCH_INDEX["wheel_local_y_m"]
 @numba.njit(cache=True)
 def evaluate(t, x, args, dxdt, out):
     """Fill ``dxdt`` and (if sized) ``out`` (OUTPUT_NAMES) at (t, x); events into memory."""
-    (p, work, f_break, f_slope, f_jump, track_coefficients, table, ty0, tdy, tr0, tdr,
-     h_theta0, h_dtheta, h_log_a, h_log_b,
+    (p, work, f_break, f_slope, f_jump, track_coefficients, table, ty0, tdy, tr0, tdr, twy, twa,
+     tws, h_theta0, h_dtheta, h_log_a, h_log_b,
      c_log_axis, c_log_c, c_grid, c_f1, c_f2) = args  # fmt: skip
     y, vy, omega, psi, psidot = x[eom.S_Y], x[eom.S_VY], x[eom.S_OMEGA], x[eom.S_PSI], x[4]
     z, vz, roll, vroll = x[S_Z], x[S_VZ], x[S_ROLL], x[S_VROLL]
@@ -179,7 +179,7 @@ def evaluate(t, x, args, dxdt, out):
         sign = 1.0 - 2.0 * side
         row = work[side]
         y_rel = y - track_y - x[S_YR0 + 2 * side]
-        evaluate_branches(table, ty0, tdy, tr0, tdr, side, y_rel, roll, row)
+        evaluate_branches(table, ty0, tdy, tr0, tdr, twy, twa, tws, side, y_rel, roll, row)
         shift = z - x[S_ZR0 + 2 * side]
         overlap[2 * side + 0], overlap[2 * side + 1] = branch_penetrations(
             row[_GAP], row[N_BRANCH_FIELDS + _GAP], row[SADDLE_COLUMN], shift

@@ -116,9 +116,9 @@ def initial_state(
     x[: eom.N_STATE] = rigid_x0
     wheel = 0.5 * p[eom.P_FZ0]
     rail_z = -wheel / p[eq.P_RAIL_KZ]
-    table, y0, dy, roll0, droll = args[6:11]
-    row = np.empty(table.shape[-1])
-    evaluate_branches(table, y0, dy, roll0, droll, 0, x[eom.S_Y], rigid_roll_rad, row)
+    branch_data = args[6:14]  # ContactBranches.kernel_data()
+    row = np.empty(branch_data[0].shape[-1])
+    evaluate_branches(*branch_data, 0, x[eom.S_Y], rigid_roll_rad, row)
     hertz = (wheel / (p[eq.P_ESTAR] * row[BRANCH_INDEX["hertz_stiffness_per_pa"]])) ** (2.0 / 3.0)
     lateral = 0.1 * wheel / p[eq.P_RAIL_KY]  # tread contact: creep and N sin(delta) only
     z_guess = rigid_z_m + rail_z - hertz
