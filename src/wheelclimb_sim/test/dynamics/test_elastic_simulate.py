@@ -224,8 +224,8 @@ _RIG_IMPACT = (
     "with the linkage's lateral forces at the gimbal's roll axis (App. B, lateral_load_height_m)"
     " the creep-driven flange impact at +3 deg (51 mm/s) ends 50 um past the 75 deg face's end"
     " at the default table steps and 49 um at half steps (marginal; 18 Dec 2026, a2ce3af's"
-    " default); with them at the axle it stopped 59 um short (docs/validation.md, No force, no"
-    " derailment)"
+    " default; 6650119: unchanged); with them at the axle it stopped 59 um short"
+    " (docs/validation.md, No force, no derailment)"
 )
 
 
