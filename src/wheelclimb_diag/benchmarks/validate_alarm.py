@@ -199,19 +199,14 @@ def main() -> None:
 
 
 def step_changes(quick: bool, params, model: str, factors: list[float]) -> list[dict]:
-    """Scenario fields that put the contact tables at ``factors`` x their default steps (the
-    rigid geometry table's step, or the elastic branch tables' step scale), each checked by
-    Scenario before the study (ValueError)."""
-    from wheelclimb_sim.dynamics.simulate import geometry_step_m
+    """Scenario fields that put the contact tables at ``factors`` x their default steps
+    (``contact_step_scale``, which scales either model's tables), each checked by Scenario
+    before the study (ValueError)."""
     from wheelclimb_sim.rig.runs import scenario_for
 
     _, request = next(iter(scenarios(quick)))
     scenario = dataclasses.replace(scenario_for(request, params), contact_model=model)
-    if model == "elastic":
-        changes = [{"contact_step_scale": factor} for factor in factors]
-    else:
-        default_m = geometry_step_m(scenario, params)
-        changes = [{"geometry_step_m": factor * default_m} for factor in factors]
+    changes = [{"contact_step_scale": factor} for factor in factors]
     for change in changes:
         dataclasses.replace(scenario, **change)
     return changes

@@ -14,6 +14,7 @@ from __future__ import annotations
 import dataclasses
 import math
 import sys
+from collections import Counter
 
 import numpy as np
 from wheelclimb_sim.dynamics.elastic_limit import elastic_limit, ramp_departure_index
@@ -254,7 +255,7 @@ def outcome_map(params_name: str = "scale_rig") -> None:
                 ))  # fmt: skip
         runs = simulate_ensemble(scenarios, params)
         outcomes = [r.outcome.outcome for r in runs]
-        tally = {o: outcomes.count(o) for o in sorted(set(outcomes))}
+        tally = dict(sorted(Counter(outcomes).items()))
         print(f"{contact}, angle of attack {angle:+.0f} deg: {tally} (rows force N, columns hold "
               f"s {holds})")  # fmt: skip
         for i, force in enumerate(forces):
@@ -471,7 +472,7 @@ def converged_truth() -> None:
 
     base = _matrix_runs(params, requests)
     classes = classes_of(base)
-    counts = {c: classes.count(c) for c in sorted(set(classes))}
+    counts = dict(sorted(Counter(classes).items()))
     rattling = sum(_rattling_at_end(r) for r in base)
     print(f"540-run rig matrix, elastic contact, default tables and rtol: {counts}; "
           f"{rattling} runs still rattling in their last {RATTLE_WINDOW_S} s")  # fmt: skip

@@ -86,6 +86,13 @@ class ElasticLimit:
     wheel_lv_path: np.ndarray
 
 
+def _far_wheel_unloaded(normal_n: np.ndarray, side: int, loaded_n: float) -> float:
+    """>= 0 when both contacts of the wheel that does not climb carry under ``loaded_n``
+    (``normal_n``: left tread, left flange, right tread, right flange)."""
+    other = 2 * (1 - side)
+    return loaded_n - max(normal_n[other], normal_n[other + 1])
+
+
 class _NotFiniteError(ValueError):
     """The right-hand side is not finite at the state (elastic_equations.evaluate: a state that
     is not finite, as a diverged Newton iterate; the contact tables clamp at their edges)."""
@@ -101,6 +108,7 @@ class _Balance:
         self.toward = 1.0 - 2.0 * side  # the climbing rail's direction in y (right: -1)
         self.side = side
         self.fz0 = params.axle_load_n
+        self.loaded_n = UNLOADED_FRACTION * self.fz0  # a contact carrying less is unloaded
         p = self.p
         length = 0.05 * params.stop_lateral_displacement_m  # 1 mm full scale, 0.2 mm rig
         half_gauge = 0.5 * builtin_branches(params.profile_pair).pair.gauge_m
@@ -141,9 +149,7 @@ class _Balance:
 
     def far_wheel_unloaded(self, w: np.ndarray) -> float:
         """>= 0 when both contacts of the wheel that does not climb are unloaded."""
-        normal = self.observe(w)[0]
-        other = 2 * (1 - self.side)
-        return UNLOADED_FRACTION * self.fz0 - max(normal[other], normal[other + 1])
+        return _far_wheel_unloaded(self.observe(w)[0], self.side, self.loaded_n)
 
     def observe(self, w: np.ndarray) -> tuple[np.ndarray, float, float, bool, float]:
         """Branch normal forces, axle and climbing-wheel L/V, past the maximum-angle point, the
@@ -207,7 +213,7 @@ def _crossings_on_step(balance: _Balance, w, tangent, ds, w_new, after, lift: bo
         crossed["derailed"] = _crossing(
             balance, w, tangent, ds, w_new, lambda v: balance.observe(v)[4]
         )
-    if after[-1] < 0.0 and w_new[-1] > 0.0 and flange > UNLOADED_FRACTION * balance.fz0:
+    if after[-1] < 0.0 and w_new[-1] > 0.0 and flange > balance.loaded_n:
         crossed["fold"] = _crossing(
             balance, w, tangent, ds, w_new, lambda v: -_tangent(balance, v, tangent)[-1]
         )
@@ -348,9 +354,9 @@ def _result(points, observed: list, end: str, lift: float, balance, params) -> E
     normal = np.array([o[0] for o in observed])
     axle = np.array([o[1] for o in observed])
     wheel = np.array([o[2] for o in observed])
-    if balance.far_wheel_unloaded(points[-1]) >= 0.0:  # the path ends at the limit
+    if _far_wheel_unloaded(normal[-1], balance.side, balance.loaded_n) >= 0.0:  # at the limit
         mode = "tip"
-    elif normal[-1, 2 * balance.side] < UNLOADED_FRACTION * params.axle_load_n:
+    elif normal[-1, 2 * balance.side] < balance.loaded_n:
         mode = "climb"
     else:
         mode = "none"
