@@ -24,6 +24,7 @@ setup(
         "console_scripts": [
             "rig_node = wheelclimb_sim.rig.node:main",
             "wheelclimb-sim = wheelclimb_sim.cli:main",
+            "wheelclimb-rig = wheelclimb_sim.rig_cli:main",
         ],
     },
 )

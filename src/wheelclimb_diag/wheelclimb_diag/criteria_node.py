@@ -29,14 +29,11 @@ import math
 import time
 
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
-from rcl_interfaces.msg import (
-    FloatingPointRange,
-    ParameterDescriptor,
-    SetParametersResult,
-)
+from rcl_interfaces.msg import SetParametersResult
 from rclpy.node import Node
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy, qos_profile_sensor_data
 from sensor_msgs.msg import Imu
+from wheelclimb_sim.node_parameters import ParameterSpec, declare_parameters, exit_if_help
 from wheelclimb_sim.spin import spin_node
 
 from wheelclimb_diag import scoring, standards
@@ -45,24 +42,50 @@ from wheelclimb_diag.node_status import STALE, ScoringSummary
 from wheelclimb_diag.sample_checks import ERROR, OK, WARN
 from wheelclimb_msgs.msg import PulseScore, WheelRailForces, WheelsetState
 
-#: name -> (default, description, (low, high) range or None); ranges are checked by rclpy.
-PARAMETERS: dict[str, tuple[object, str, tuple[float, float] | None]] = {
-    "signal": ("lv", "lv, axle_lv or lateral_force", None),
-    "threshold": (0.0, "TAT threshold, signal unit; 0: 0.5 for lv, 0.3 for axle_lv", (0.0, 1e6)),
-    "release": (0.0, "pulse end level; 0: half the threshold", (0.0, 1e6)),
-    "tnp_percent": (50.0, "N of TNP [%]", (1.0, 100.0)),
-    "max_gap_s": (0.05, "longest gap that keeps the stream continuous [s]", (1e-4, 10.0)),
-    "flange_angle_deg": (75.0, "flange angle for Nadal, Weinstock, FRA [deg]", (1.0, 89.0)),
-    "friction_coefficient": (0.5, "mu for Nadal and Weinstock", (0.0, 2.0)),
-    "speed_mps": (0.0, "forward speed until /wheelclimb/state gives one [m/s]", (0.0, 200.0)),
-    "climbing_wheel": ("auto", "auto (from the message), right or left", None),
-    "yaw_source": ("state", "state (/wheelclimb/state) or imu (/wheelclimb/imu)", None),
-    "params": ("", "parameter set for the quasisteady scaling; empty: none", None),
-    "max_tail_s": (0.5, "a fall not back to zero this long after the pulse's end: scored,"
-                   " TAZ truncated [s]", (1e-3, 60.0)),
-    "input_end_s": (0.5, "no forces for this long (wall time): an open pulse is scored [s]",
-                    (0.01, 60.0)),
-}  # fmt: skip
+DESCRIPTION = (
+    "Every L/V pulse scored live: forces from /wheelclimb/wheel_forces, yaw and speed from "
+    "/wheelclimb/state or /wheelclimb/imu; publishes /wheelclimb/pulse_scores and /diagnostics."
+)
+#: The node's parameters; ranges are checked by rclpy.
+PARAMETERS: tuple[ParameterSpec, ...] = (
+    ParameterSpec("signal", "lv", "lv, axle_lv or lateral_force"),
+    ParameterSpec(
+        "threshold", 0.0, "TAT threshold, signal unit; 0: 0.5 for lv, 0.3 for axle_lv", (0.0, 1e6)
+    ),
+    ParameterSpec("release", 0.0, "pulse end level; 0: half the threshold", (0.0, 1e6)),
+    ParameterSpec("tnp_percent", 50.0, "N of TNP [%]", (1.0, 100.0)),
+    ParameterSpec(
+        "max_gap_s", 0.05, "longest gap that keeps the stream continuous [s]", (1e-4, 10.0)
+    ),
+    ParameterSpec(
+        "flange_angle_deg", 75.0, "flange angle for Nadal, Weinstock, FRA [deg]", (1.0, 89.0)
+    ),
+    ParameterSpec("friction_coefficient", 0.5, "mu for Nadal and Weinstock", (0.0, 2.0)),
+    ParameterSpec(
+        "speed_mps", 0.0, "forward speed until /wheelclimb/state gives one [m/s]", (0.0, 200.0)
+    ),
+    ParameterSpec("climbing_wheel", "auto", "auto (from the message), right or left"),
+    ParameterSpec("yaw_source", "state", "state (/wheelclimb/state) or imu (/wheelclimb/imu)"),
+    ParameterSpec("params", "", "parameter set for the quasisteady scaling; empty: none"),
+    ParameterSpec(
+        "max_tail_s",
+        0.5,
+        "a fall not back to zero this long after the pulse's end: scored, TAZ truncated [s]",
+        (1e-3, 60.0),
+    ),
+    ParameterSpec(
+        "input_end_s",
+        0.5,
+        "no forces for this long (wall time): an open pulse is scored [s]",
+        (0.01, 60.0),
+    ),
+    ParameterSpec(
+        "best_effort_input",
+        False,
+        "subscribe best effort (sensor-data publishers)",
+        read_only=True,
+    ),
+)
 _LEVELS = {
     OK: DiagnosticStatus.OK,
     WARN: DiagnosticStatus.WARN,
@@ -115,33 +138,19 @@ class CriteriaNode(Node):
 
     def __init__(self) -> None:
         super().__init__("criteria_node")
-        for name, (default, description, bounds) in PARAMETERS.items():
-            descriptor = ParameterDescriptor(description=description)
-            if bounds is not None:
-                descriptor.floating_point_range = [
-                    FloatingPointRange(from_value=bounds[0], to_value=bounds[1], step=0.0)
-                ]
-            self.declare_parameter(name, default, descriptor)
+        values = declare_parameters(self, PARAMETERS)
         self._yaw_rad = 0.0
         self._speed_mps: float | None = None
         self._climbing = "right"
         # The parameter values, kept as accepted (the per-sample path reads them from here).
-        self._values = {name: self.get_parameter(name).value for name in PARAMETERS}
+        self._values = values
         self._scorer = self._make_scorer(self._values)
         self._summary = ScoringSummary()
         self._published = 0
-        best_effort = self.declare_parameter(
-            "best_effort_input",
-            False,
-            ParameterDescriptor(
-                description="subscribe best effort (sensor-data publishers); read at start",
-                read_only=True,
-            ),
-        ).value
         qos = QoSProfile(
             history=HistoryPolicy.KEEP_LAST, depth=1000, reliability=ReliabilityPolicy.RELIABLE
         )
-        inputs = qos_profile_sensor_data if best_effort else qos
+        inputs = qos_profile_sensor_data if values["best_effort_input"] else qos
         self._scores = self.create_publisher(PulseScore, "/wheelclimb/pulse_scores", qos)
         self._diagnostics = self.create_publisher(DiagnosticArray, "/diagnostics", 10)
         self.create_subscription(
@@ -249,4 +258,5 @@ class CriteriaNode(Node):
 
 
 def main(args: list[str] | None = None) -> int:
+    exit_if_help(args, "criteria_node", DESCRIPTION, PARAMETERS)
     return spin_node(CriteriaNode, args)

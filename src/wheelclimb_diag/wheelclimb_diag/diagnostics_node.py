@@ -51,7 +51,8 @@ from __future__ import annotations
 
 import dataclasses
 import time
-from dataclasses import dataclass
+
+from wheelclimb_sim.node_parameters import ParameterSpec, declare_parameters, exit_if_help
 
 from wheelclimb_diag.detection import (
     IMU_AXES,
@@ -71,20 +72,14 @@ from wheelclimb_diag.sample_checks import ERROR, ISSUE_KINDS, OK, WARN, SampleVe
 
 #: Alarm states of an event under way: detector parameters are not changed in them.
 EVENT_STATES = frozenset(AlarmState) - {AlarmState.NORMAL, AlarmState.STALE}
+DESCRIPTION = (
+    "The live derailment alarm: lateral acceleration from /wheelclimb/imu, high-pass filtered and "
+    "integrated, its peaks counted; publishes /wheelclimb/alarm, /wheelclimb/lateral_velocity and "
+    "/diagnostics."
+)
 STATUS_NAME = "wheelclimb_diag: lateral velocity alarm"
 _COUNTER_DEFAULTS = PeakCounterSettings()
 _DETECTOR_DEFAULTS = DetectorSettings()
-
-
-@dataclass(frozen=True)
-class ParameterSpec:
-    """One node parameter: name, default, description, numeric range (low, high[, step])."""
-
-    name: str
-    default: bool | int | float | str
-    description: str
-    value_range: tuple[float, ...] | None = None
-    read_only: bool = False
 
 
 def _counter_spec(name: str) -> ParameterSpec:
@@ -237,12 +232,7 @@ def make_node(args=None):
     """The node with its parameters, topics, timers; rclpy must be initialised."""
     from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
     from geometry_msgs.msg import Vector3Stamped
-    from rcl_interfaces.msg import (
-        FloatingPointRange,
-        IntegerRange,
-        ParameterDescriptor,
-        SetParametersResult,
-    )
+    from rcl_interfaces.msg import SetParametersResult
     from rclpy.clock import Clock, ClockType
     from rclpy.node import Node
     from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy, qos_profile_sensor_data
@@ -258,17 +248,7 @@ def make_node(args=None):
         STALE: DiagnosticStatus.STALE,
     }
     node = Node("diagnostics_node")
-    for spec in PARAMETERS:
-        descriptor = ParameterDescriptor(description=spec.description, read_only=spec.read_only)
-        if spec.value_range is not None and isinstance(spec.default, float):
-            descriptor.floating_point_range = [
-                FloatingPointRange(from_value=spec.value_range[0], to_value=spec.value_range[1])
-            ]
-        elif spec.value_range is not None:
-            low, high, step = spec.value_range
-            descriptor.integer_range = [IntegerRange(from_value=low, to_value=high, step=step)]
-        node.declare_parameter(spec.name, spec.default, descriptor)
-    values = {spec.name: node.get_parameter(spec.name).value for spec in PARAMETERS}
+    values = declare_parameters(node, PARAMETERS)
     state = {
         "values": values,
         "detector": Detector(detector_settings(values)),
@@ -402,6 +382,7 @@ def make_node(args=None):
 def main(args=None) -> int:
     from wheelclimb_sim.spin import spin_node
 
+    exit_if_help(args, "diagnostics_node", DESCRIPTION, PARAMETERS)
     return spin_node(make_node, args)
 
 

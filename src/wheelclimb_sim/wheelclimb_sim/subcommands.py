@@ -15,10 +15,31 @@ from collections.abc import Sequence
 from types import ModuleType
 
 
+class DefaultsHelpFormatter(argparse.ArgumentDefaultsHelpFormatter):
+    """Help that ends each option's text with its default, unless the default is None, False or
+    empty (nothing to show: the text says what then) or the text names it already."""
+
+    def _get_help_string(self, action: argparse.Action) -> str | None:
+        if action.default is None or action.default is False or action.default == "":
+            return action.help
+        return super()._get_help_string(action)
+
+
+class _DefaultsParser(argparse.ArgumentParser):
+    """A subcommand's parser: its own formatter (raw description or not), defaults shown."""
+
+    def __init__(self, *args, formatter_class=argparse.HelpFormatter, **kwargs) -> None:
+        shown = type(formatter_class.__name__, (DefaultsHelpFormatter, formatter_class), {})
+        super().__init__(*args, formatter_class=shown, **kwargs)
+
+
 def build_parser(package: ModuleType, prog: str, description: str) -> argparse.ArgumentParser:
-    """Parser with one subcommand per module of ``package`` that has ``register``."""
+    """Parser with one subcommand per module of ``package`` that has ``register``; every
+    option's help shows its default."""
     parser = argparse.ArgumentParser(prog=prog, description=description)
-    subparsers = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
+    subparsers = parser.add_subparsers(
+        dest="command", required=True, metavar="COMMAND", parser_class=_DefaultsParser
+    )
     for info in sorted(pkgutil.iter_modules(package.__path__), key=lambda m: m.name):
         module = importlib.import_module(f"{package.__name__}.{info.name}")
         register = getattr(module, "register", None)

@@ -237,4 +237,14 @@ def play(bag: str = "", options: PlayOptions | None = None, args: list[str] | No
 
 
 def main(args: list[str] | None = None) -> int:
-    return play(args=args if args is not None else sys.argv)
+    from wheelclimb_sim.node_parameters import ParameterSpec, exit_if_help
+
+    argv = args if args is not None else sys.argv
+    defaults = PlayOptions()
+    specs = [
+        ParameterSpec("bag", "", "bag path"),
+        *(ParameterSpec(n, getattr(defaults, a), d) for n, (a, d) in PARAMETERS.items()),
+        ParameterSpec("progress", False, "the terminal progress line (default: stderr is a tty)"),
+    ]
+    exit_if_help(argv, "bag_player", "A bag published at its recorded timing.", specs)
+    return play(args=argv)

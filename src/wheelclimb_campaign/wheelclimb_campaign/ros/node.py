@@ -352,17 +352,23 @@ def main(args=None) -> int:
     """``ros2 run wheelclimb_campaign campaign --ros-args -p speeds_mps:=[2.0,3.0] ...``."""
     import math
 
+    from wheelclimb_sim.node_parameters import ParameterSpec, exit_if_help
+
     from wheelclimb_campaign.plots import write_plots
     from wheelclimb_campaign.report import write_report
     from wheelclimb_campaign.simulator import simulator_model
 
-    rclpy.init(args=args)
-    node = CampaignNode()
     declared = {
         "params": "scale_rig", "speeds_mps": [2.0, 3.0, 4.0, 5.0, 6.0], "yaw_deg": 0.0,
         "misalignment_mm": 0.0, "misalignment_length_m": 1.0, "force_n": 0.0, "hold_s": 0.1,
         "duration_s": 1.0, "out_dir": "campaign_report", "record": True, "operator": False,
     }  # fmt: skip
+    specs = [
+        ParameterSpec(name, v, "see wheelclimb-campaign run --help") for name, v in declared.items()
+    ]
+    exit_if_help(args, "campaign", "A speed-stepping campaign on the live alarm.", specs)
+    rclpy.init(args=args)
+    node = CampaignNode()
     values = {name: node.declare_parameter(name, v).value for name, v in declared.items()}
     node.operator = values["operator"]
     try:

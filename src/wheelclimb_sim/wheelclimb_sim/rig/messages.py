@@ -44,6 +44,12 @@ def header_fields(t_s: float, frame_id: str) -> dict:
     }
 
 
+def stamp_ns(stamp) -> int:
+    """A ``builtin_interfaces/Time`` (``sec``, ``nanosec``) in ns: the inverse of the stamps
+    :func:`header_fields` writes."""
+    return stamp.sec * 1_000_000_000 + stamp.nanosec
+
+
 def imu_fields(row: Mapping[str, float], header: dict) -> dict:
     yaw = float(row["yaw_rad"])
     return {

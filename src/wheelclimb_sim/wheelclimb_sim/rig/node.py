@@ -28,12 +28,7 @@ from collections.abc import Mapping
 
 import rclpy
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
-from rcl_interfaces.msg import (
-    FloatingPointRange,
-    IntegerRange,
-    ParameterDescriptor,
-    SetParametersResult,
-)
+from rcl_interfaces.msg import SetParametersResult
 from rclpy.callback_groups import MutuallyExclusiveCallbackGroup, ReentrantCallbackGroup
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
@@ -43,6 +38,7 @@ from sensor_msgs.msg import Imu
 from wheelclimb_msgs.msg import WheelRailForces, WheelsetState
 from wheelclimb_msgs.srv import StartRun, StopRun
 from wheelclimb_sim.contact import CONTACT_MODELS, DEFAULT_CONTACT_MODEL
+from wheelclimb_sim.node_parameters import ParameterSpec, declare_parameters, exit_if_help
 from wheelclimb_sim.parameters import load_parameters
 from wheelclimb_sim.rig.messages import (
     FORCES_TOPIC,
@@ -81,62 +77,61 @@ def fill(message, fields: Mapping):
     return message
 
 
-def _float_range(low: float, high: float, text: str) -> ParameterDescriptor:
-    return ParameterDescriptor(
-        description=text,
-        floating_point_range=[FloatingPointRange(from_value=low, to_value=high, step=0.0)],
-    )
+DESCRIPTION = (
+    "The simulated instrumented rig: each StartRun on /wheelclimb/start_run (wheelclimb-rig run) "
+    "simulates one run and publishes its samples on /wheelclimb/imu, /wheelclimb/wheel_forces, "
+    "/wheelclimb/state and /clock; /wheelclimb/stop_run ends it."
+)
+#: The node's parameters (docs/parameters.md, "rig_node's parameters", is generated from them).
+PARAMETERS: tuple[ParameterSpec, ...] = (
+    ParameterSpec(
+        "parameter_set",
+        "scale_rig",
+        "physical parameter set: built-in name (scale_rig, full_scale) or YAML path",
+    ),
+    ParameterSpec(
+        "real_time_factor",
+        1.0,
+        "publication pace: 1 real time, 2 twice as fast, 0 as fast as possible [-]",
+        (0.0, 100.0),
+    ),
+    ParameterSpec("publish_clock", True, "publish the samples' time on /clock"),
+    ParameterSpec("measurement_noise", True, "add the parameter set's sensor noise and bias"),
+    ParameterSpec(
+        "noise_seed",
+        0,
+        "seed of the runs' noise, combined with each run id (rig.runs.run_seed)",
+        (0, 2**31 - 1, 1),
+    ),
+    ParameterSpec("force_target", "wheelset", "where the lateral force acts: wheelset or truck"),
+    ParameterSpec(
+        "default_duration_s", 1.0, "simulated run length when a request asks none [s]", (0.01, 60.0)
+    ),
+    ParameterSpec(
+        "run_gap_s",
+        0.5,
+        "stamp gap from one run's last sample to the next's first [s]",
+        (0.1, 60.0),
+    ),
+    ParameterSpec(
+        "track_misalignment_start_m",
+        0.5,
+        "distance from the run's start to the perturbed track section [m]",
+        (0.0, 1e4),
+    ),
+    ParameterSpec("frame_id", "wheelset", "header.frame_id of the published samples"),
+    ParameterSpec(
+        "contact_model",
+        DEFAULT_CONTACT_MODEL,
+        "wheel/rail contact model: " + " or ".join(CONTACT_MODELS),
+    ),
+)
 
 
 class RigNode(Node):
     def __init__(self) -> None:
         super().__init__("rig_node")
-        self.declare_parameter(
-            "parameter_set",
-            "scale_rig",
-            ParameterDescriptor(description="built-in name (scale_rig, full_scale) or YAML path"),
-        )
-        self.declare_parameter(
-            "real_time_factor",
-            1.0,
-            _float_range(0.0, 100.0, "publication pace: 1 real time, 0 as fast as possible"),
-        )
-        self.declare_parameter("publish_clock", True, ParameterDescriptor(description="/clock"))
-        self.declare_parameter(
-            "measurement_noise", True, ParameterDescriptor(description="sensor noise and bias")
-        )
-        self.declare_parameter(
-            "noise_seed",
-            0,
-            ParameterDescriptor(
-                description="seed of the run's noise, combined with the run id (rig_runs.run_seed)",
-                integer_range=[IntegerRange(from_value=0, to_value=2**31 - 1, step=1)],
-            ),
-        )
-        self.declare_parameter(
-            "force_target",
-            "wheelset",
-            ParameterDescriptor(description="where the lateral force acts: wheelset or truck"),
-        )
-        self.declare_parameter(
-            "default_duration_s", 1.0, _float_range(0.01, 60.0, "run length when none is asked")
-        )
-        self.declare_parameter(
-            "run_gap_s", 0.5, _float_range(0.1, 60.0, "stamp gap between runs [s]")
-        )
-        self.declare_parameter(
-            "track_misalignment_start_m",
-            0.5,
-            _float_range(0.0, 1e4, "distance from the run's start to the perturbed section [m]"),
-        )
-        self.declare_parameter("frame_id", "wheelset", ParameterDescriptor(description="frame"))
-        self.declare_parameter(
-            "contact_model",
-            DEFAULT_CONTACT_MODEL,
-            ParameterDescriptor(
-                description="wheel/rail contact model: " + " or ".join(CONTACT_MODELS)
-            ),
-        )
+        declare_parameters(self, PARAMETERS)
         params = load_parameters(self.get_parameter("parameter_set").value)
         self.add_on_set_parameters_callback(self._check_parameters)
         # Compile the model before offering the services: a client's first run is then as fast
@@ -336,6 +331,7 @@ class RigNode(Node):
 
 
 def main(args=None) -> int:
+    exit_if_help(args, "rig_node", DESCRIPTION, PARAMETERS)
     # Three threads: the run being published, the stop service, and the diagnostics timer.
     return spin_node(RigNode, args, threads=3)
 

@@ -1,0 +1,83 @@
+"""One service call to the rig, every wait bounded and named (the thin ROS part of
+``wheelclimb-rig``; :mod:`wheelclimb_sim.rig.start_run` is the pure part)."""
+
+from __future__ import annotations
+
+import os
+import time
+
+START_RUN = "/wheelclimb/start_run"
+STOP_RUN = "/wheelclimb/stop_run"
+#: Default longest wait for the rig's service to appear [s]: discovery on loopback takes well
+#: under a second once the node is up, and the command must give up within 10 s.
+SERVICE_WAIT_S = 5.0
+#: A service the graph no longer shows for this long during a call has gone [s].
+GONE_S = 2.0
+#: Longest wait for StopRun's answer after a run given up (timeout, Ctrl-C) [s].
+STOP_WAIT_S = 2.0
+
+
+class ServiceMissingError(TimeoutError):
+    """The service did not appear within the wait."""
+
+
+class NoAnswerError(TimeoutError):
+    """The call was made but no answer came within the wait (or the service went away)."""
+
+
+def type_name(service_type) -> str:
+    """``package/srv/Name`` of a generated service class."""
+    return f"{service_type.__module__.split('.')[0]}/srv/{service_type.__name__}"
+
+
+class RigClient:
+    """A short-lived node for calls to the rig; a context manager (rclpy inited and shut down).
+
+    Ctrl-C arrives as KeyboardInterrupt (rclpy's own SIGINT handler is not installed), so the
+    caller can still stop a run on the way out.
+    """
+
+    def __enter__(self) -> RigClient:
+        import rclpy
+        from rclpy.signals import SignalHandlerOptions
+
+        rclpy.init(args=[], signal_handler_options=SignalHandlerOptions.NO)
+        self._rclpy = rclpy
+        self.node = rclpy.create_node(f"wheelclimb_rig_{os.getpid()}")
+        return self
+
+    def __exit__(self, *_exc) -> None:
+        self.node.destroy_node()
+        self._rclpy.try_shutdown()
+
+    def call(self, service_type, name: str, request, wait_s: float, answer_s: float):
+        """Call ``name`` and return its response.
+
+        Raises:
+            ServiceMissingError: no such service within ``wait_s``.
+            NoAnswerError: no response within ``answer_s`` of the request, or the service gone from
+                the graph for ``GONE_S`` meanwhile.
+        """
+        client = self.node.create_client(service_type, name)
+        domain = os.environ.get("ROS_DOMAIN_ID", "0")
+        if not client.wait_for_service(timeout_sec=wait_s):
+            raise ServiceMissingError(
+                f"no {name} service ({type_name(service_type)}) after waiting {wait_s:g} s: "
+                f"is rig_node running on ROS_DOMAIN_ID {domain}?"
+            )
+        future = client.call_async(request)
+        deadline = time.monotonic() + answer_s
+        gone_since = None
+        while not future.done():
+            self._rclpy.spin_once(self.node, timeout_sec=0.05)
+            now = time.monotonic()
+            if client.service_is_ready():
+                gone_since = None
+            elif gone_since is None:
+                gone_since = now
+            elif now - gone_since > GONE_S:
+                raise NoAnswerError(f"{name} went away before answering (rig_node stopped?)")
+            if now > deadline and not future.done():
+                future.cancel()
+                raise NoAnswerError(f"no answer from {name} within {answer_s:g} s of the request")
+        return future.result()
