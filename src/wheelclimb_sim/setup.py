@@ -13,6 +13,7 @@ setup(
         ("share/ament_index/resource_index/packages", ["resource/" + package_name]),
         ("share/" + package_name, ["package.xml"]),
         ("share/" + package_name + "/params", glob("wheelclimb_sim/params/*.yaml")),
+        ("share/" + package_name + "/config", ["config/rig_node.yaml"]),
     ],
     install_requires=["setuptools"],
     zip_safe=True,

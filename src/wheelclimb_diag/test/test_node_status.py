@@ -4,7 +4,13 @@ from __future__ import annotations
 
 import math
 
-from wheelclimb_diag.node_status import ScoringSummary, silence, worse
+from wheelclimb_diag.node_status import (
+    STALE_AFTER_NS,
+    ScoringSummary,
+    silence,
+    stale_stamp_ns,
+    worse,
+)
 from wheelclimb_diag.scoring import ForceSample, PulseScorer, ScoringConfig
 
 
@@ -70,3 +76,14 @@ def test_the_report_names_the_worst_issue_not_the_last() -> None:
     assert "bridged" in scorer.last_issue
     level, message, _ = summary.report(scorer, now_s=0.5, timeout_s=1.0)
     assert level == "ERROR" and "non-finite" in message
+
+
+def test_stale_is_stamped_just_after_the_last_sample_in_its_time_base():
+    last_ns = 2_500_000_000  # the rig's run ending at 2.5 s of its own clock
+    stamp = stale_stamp_ns(last_ns)
+    assert last_ns < stamp < last_ns + 2_500_000  # before the next 400 Hz sample could come
+    assert stamp - last_ns == STALE_AFTER_NS
+    # At epoch stamps (a logger's bag), the offset survives float seconds.
+    epoch_ns = 1_798_000_000_123_456_789
+    assert stale_stamp_ns(epoch_ns) / 1e9 > epoch_ns / 1e9
+    assert stale_stamp_ns(None) == 0  # before any sample: no time, not the wall clock

@@ -205,3 +205,50 @@ def test_bad_settings_raise(kwargs: dict, message: str) -> None:
 def test_non_finite_velocity_raises() -> None:
     with pytest.raises(ValueError, match="finite"):
         PeakCounter().update(0.0, math.nan)
+
+
+#: Peaks each state may carry (the event it describes): NORMAL none, MARGINAL two or more.
+PEAKS_OF_STATE = {
+    S.NORMAL: range(0, 1),
+    S.FLANGE_CONTACT: range(1, 2),
+    S.SINGLE_PEAK: range(1, 100),
+    S.CLIMBING: range(1, 100),
+    S.DERAILING: range(1, 100),
+    S.MARGINAL: range(2, 100),
+}
+
+
+def test_a_state_held_into_the_next_event_keeps_its_peaks() -> None:
+    # The rebound of test_rebound_onto_the_other_flange_is_counted_at_once: while the second
+    # contact's crest builds, the alarm is still SINGLE_PEAK and must still say one peak (it
+    # said 0: the new event's empty list, the elastic model's SINGLE_PEAK with peaks=0).
+    t_s = np.arange(round(0.8 * FS_HZ)) / FS_HZ
+    segments = [(0.1, 0.05), (0.02, 0.0), (0.05, -0.04), (0.02, 0.0)]
+    velocity, _ = velocity_and_acceleration(t_s, START_S, segments)
+    counter = PeakCounter()
+    seen = []
+    for t, v in zip(t_s, velocity, strict=True):
+        state = counter.update(float(t), float(v))
+        seen.append((state, counter.peak_count, counter.peaks[-1].t_s if counter.peaks else None))
+        assert counter.peak_count in PEAKS_OF_STATE[state], (t, state, counter.peak_count)
+    # Until the second contact is confirmed, the peak shown is the first crest's (0.3 s).
+    second_contact = [s[0] for s in seen].index(
+        S.FLANGE_CONTACT, [s[0] for s in seen].index(S.SINGLE_PEAK)
+    )
+    held = {peak_t for state, _, peak_t in seen[:second_contact] if state == S.SINGLE_PEAK}
+    assert held == {seen[second_contact - 1][2]}
+    assert seen[second_contact - 1][2] == pytest.approx(START_S + 0.1, abs=1.0 / FS_HZ)
+    assert counter.confirmed == 2 and counter.peak_count == 1
+    assert counter.peaks[0].lateral_velocity_mps == pytest.approx(-0.04, abs=1e-12)
+
+
+@pytest.mark.parametrize("shape", sorted(GENERIC_SHAPES))
+@pytest.mark.parametrize("noise_mps", [0.0, 0.003])
+def test_peak_count_agrees_with_the_state_on_every_sample(shape: str, noise_mps: float) -> None:
+    t_s = np.arange(round(1.0 * FS_HZ)) / FS_HZ
+    velocity, _ = velocity_and_acceleration(t_s, START_S, GENERIC_SHAPES[shape])
+    velocity = velocity + np.random.default_rng(5).normal(0.0, noise_mps, t_s.size)
+    counter = PeakCounter()
+    for t, v in zip(t_s, velocity, strict=True):
+        state = counter.update(float(t), float(v))
+        assert counter.peak_count in PEAKS_OF_STATE[state], (t, state, counter.peak_count)

@@ -130,9 +130,9 @@ class Detector:
 
     def _count(self, t_s: float, velocity_mps: float, new_peaks: list[Peak]) -> AlarmState:
         """One velocity into the counter; a peak it confirms is appended to ``new_peaks``."""
-        before = self.counter.peak_count
+        before = self.counter.confirmed
         state = self.counter.update(t_s, velocity_mps)
-        if self.counter.peak_count > before:
+        if self.counter.confirmed > before:
             new_peaks.append(self.counter.peaks[-1])
         return state
 

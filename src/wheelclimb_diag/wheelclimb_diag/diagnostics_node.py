@@ -18,7 +18,9 @@ Topics:
 - publishes ``/wheelclimb/alarm`` (wheelclimb_msgs/DerailmentAlarm), reliable, transient local,
   depth 1, so a late subscriber gets the current state at once: on every change of state or
   peaks, and on every sample when ``publish_every_sample`` (for latency measurement); the header
-  stamp is the Imu sample's.
+  stamp is the Imu sample's, so every alarm is in the samples' one time base: a STALE for silence
+  is stamped just after the last sample received, the first STALE (no input yet) 0
+  (node_status.stale_stamp_ns; never the node's clock, so the wall clock never mixes in).
 - publishes ``/wheelclimb/lateral_velocity`` (geometry_msgs/Vector3Stamped: ``vector.y`` is the
   estimated lateral velocity [m/s], REP-103; x and z are 0). Stamped, so a plot or a latency
   measurement lines it up with the Imu sample it came from.
@@ -53,6 +55,7 @@ import dataclasses
 import time
 
 from wheelclimb_sim.node_parameters import ParameterSpec, declare_parameters, exit_if_help
+from wheelclimb_sim.rig.messages import stamp_ns
 
 from wheelclimb_diag.detection import (
     IMU_AXES,
@@ -66,7 +69,14 @@ from wheelclimb_diag.lateral_velocity import (
     DEFAULT_ORDER,
     DEFAULT_WARMUP_SAMPLES,
 )
-from wheelclimb_diag.node_status import LEVEL_RANK, STALE, LevelWindow, silence, stamp_s
+from wheelclimb_diag.node_status import (
+    LEVEL_RANK,
+    STALE,
+    LevelWindow,
+    silence,
+    stale_stamp_ns,
+    stamp_s,
+)
 from wheelclimb_diag.peak_counter import AlarmState, PeakCounterSettings
 from wheelclimb_diag.sample_checks import ERROR, ISSUE_KINDS, OK, WARN, SampleVerdict
 
@@ -256,6 +266,7 @@ def make_node(args=None):
         "stale_published": False,
         "last_diagnostics_monotonic": 0.0,
         "last_published": None,
+        "last_stamp_ns": None,  # of the last Imu message received
     }
 
     def on_set(parameters) -> SetParametersResult:
@@ -290,6 +301,12 @@ def make_node(args=None):
     alarm_pub = node.create_publisher(DerailmentAlarm, "/wheelclimb/alarm", alarm_qos)
     velocity_pub = node.create_publisher(Vector3Stamped, "/wheelclimb/lateral_velocity", 10)
     diagnostics_pub = node.create_publisher(DiagnosticArray, "/diagnostics", 10)
+
+    def stale_header(last_stamp_ns: int | None) -> Header:
+        """A STALE alarm's header: in the samples' time (node_status.stale_stamp_ns)."""
+        header = Header()
+        header.stamp.sec, header.stamp.nanosec = divmod(stale_stamp_ns(last_stamp_ns), 10**9)
+        return header
 
     alarm_message = DerailmentAlarm()  # reused: only the fields change from one to the next
     velocity_message = Vector3Stamped()
@@ -329,6 +346,7 @@ def make_node(args=None):
         summary: DiagnosticsSummary = state["summary"]
         received_s = time.monotonic()
         state["stale_published"] = False
+        state["last_stamp_ns"] = stamp_ns(message.header.stamp)
         t_s = stamp_s(message.header.stamp)
         expected_frame = values["frame_id"]
         if expected_frame and message.header.frame_id != expected_frame:
@@ -356,9 +374,10 @@ def make_node(args=None):
         values = state["values"]
         stale = last is not None and now - last > values["stale_timeout_s"]
         if stale and not state["stale_published"]:
-            header = Header(stamp=node.get_clock().now().to_msg())
             publish_alarm(
-                header, AlarmState.STALE, f"no Imu sample for {values['stale_timeout_s']} s"
+                stale_header(state["last_stamp_ns"]),
+                AlarmState.STALE,
+                f"no Imu sample for {values['stale_timeout_s']} s",
             )
             publish_diagnostics()
             state["stale_published"] = True
@@ -374,8 +393,8 @@ def make_node(args=None):
     # Staleness is wall time: on a simulated clock (use_sim_time) that stops with its source,
     # a ROS-time timer would stop too and never report the silence.
     node.create_timer(0.05, on_timer, clock=Clock(clock_type=ClockType.STEADY_TIME))
-    # The current state at once for anyone listening (STALE: no input yet).
-    publish_alarm(Header(stamp=node.get_clock().now().to_msg()), AlarmState.STALE, "no input yet")
+    # The current state at once for anyone listening (STALE: no input yet, stamped 0).
+    publish_alarm(stale_header(None), AlarmState.STALE, "no input yet")
     return node
 
 

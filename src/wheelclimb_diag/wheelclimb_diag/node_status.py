@@ -23,6 +23,18 @@ def worse(a: str, b: str) -> str:
     return a if LEVEL_RANK[a] >= LEVEL_RANK[b] else b
 
 
+#: A STALE alarm is stamped this long after the last sample received [ns]: after all the samples
+#: said, before the next one (diagnostics.md, "One time base"); 1 us survives float seconds at
+#: epoch stamps (~2.4e-7 s resolution at 1.8e9 s).
+STALE_AFTER_NS = 1000
+
+
+def stale_stamp_ns(last_sample_ns: int | None) -> int:
+    """Stamp [ns] of a STALE alarm in the samples' own time: just after the last sample received;
+    0 (no time yet, as before any /clock) before any sample."""
+    return 0 if last_sample_ns is None else last_sample_ns + STALE_AFTER_NS
+
+
 def stamp_s(stamp) -> float:
     """builtin_interfaces/Time (``sec``, ``nanosec``) as seconds."""
     return stamp.sec + stamp.nanosec * 1e-9

@@ -32,7 +32,9 @@ no calibrated velocity limit is needed, and the same settings serve the rig and 
   second (third...) peak; the velocity then returning to rest gives MARGINAL if one of these
   reached ``second_peak_fraction p1``, else SINGLE_PEAK; rising again gives CLIMBING again.
 
-SINGLE_PEAK and MARGINAL stay until the next event's first peak. After SINGLE_PEAK a new event
+SINGLE_PEAK and MARGINAL stay until the next event's first peak, and so do their peaks
+(:attr:`PeakCounter.peaks` is always the peaks of the event the state describes: none for
+NORMAL, one or more otherwise, two or more for MARGINAL). After SINGLE_PEAK a new event
 may start at once (a wheelset rebounding from one flange onto the other, or back onto the same
 one, makes a new flange contact); after MARGINAL only once ``|v|`` has stayed below the rest
 level ``r`` for ``rearm_s``, so the return stroke of a rescued wheelset is not a new event.
@@ -157,7 +159,9 @@ class PeakCounter:
         """Back to NORMAL with no event and no history (after a restart of the input)."""
         self.state = AlarmState.NORMAL
         self.reason = "no flange event"
-        self.peaks: list[Peak] = []
+        self.peaks: list[Peak] = []  # of the event the state describes
+        self._event_peaks: list[Peak] = []  # of the event being tracked
+        self.confirmed = 0  # peaks confirmed since the reset
         self.direction = 0  # +1 left, -1 right, 0 before the first event
         self._first_peak = 0.0  # p1 of the current or last event [m/s], x scale
         self._crest = 0.0  # largest x since the event's last valley
@@ -173,7 +177,7 @@ class PeakCounter:
 
     @property
     def peak_count(self) -> int:
-        """Peaks of the current (or last) event."""
+        """Peaks of the event the state describes (the last one until a new one's first peak)."""
         return len(self.peaks)
 
     def update(self, t_s: float, lateral_velocity_mps: float) -> AlarmState:
@@ -203,7 +207,7 @@ class PeakCounter:
             return
         self._in_event = True
         self.direction = 1 if velocity_mps > 0.0 else -1
-        self.peaks = []
+        self._event_peaks = []
         self._first_peak = 0.0
         self._crest = abs(velocity_mps)
         self._crest_t_s = t_s
@@ -212,7 +216,7 @@ class PeakCounter:
 
     def _track_event(self, t_s: float, x: float) -> None:
         settings = self.settings
-        if self._rising and not self.peaks:
+        if self._rising and not self._event_peaks:
             self._track_first_crest(t_s, x)
             return
         if self._rising:
@@ -227,7 +231,7 @@ class PeakCounter:
             if self.state != AlarmState.DERAILING:
                 self._set(
                     AlarmState.CLIMBING,
-                    f"lateral velocity rising again after peak {self.peak_count} without "
+                    f"lateral velocity rising again after peak {len(self._event_peaks)} without "
                     "returning to rest: wheel climbing",
                 )
             self._check_growth(x)
@@ -298,8 +302,10 @@ class PeakCounter:
 
     def _confirm_peak(self) -> None:
         self._rising = False
-        self.peaks.append(Peak(self._crest_t_s, self.direction * self._crest))
-        if len(self.peaks) == 1:
+        self._event_peaks.append(Peak(self._crest_t_s, self.direction * self._crest))
+        self.confirmed += 1
+        if len(self._event_peaks) == 1:
+            self.peaks = self._event_peaks  # the state now describes this event
             self._first_peak = self._crest
             self._set(
                 AlarmState.FLANGE_CONTACT,

@@ -9,6 +9,7 @@ rclpy is initialised (:func:`exit_if_help`), so asking for help never starts a n
 from __future__ import annotations
 
 import argparse
+import re
 import sys
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
@@ -78,6 +79,24 @@ def parameters_text(specs: Sequence[ParameterSpec]) -> str:
             f"  {spec.name:<{width}}  {format_default(spec.default)}{bounds}  "
             f"{spec.description}{fixed}"
         )
+    return "\n".join(lines)
+
+
+def unit_of(description: str) -> tuple[str, str]:
+    """(text, unit) of a description ending in ``[unit]``; ('-' for a name, a flag or a count)."""
+    match = re.fullmatch(r"(.*?)\s*\[([^\]]+)\]", description)
+    return (match.group(1), match.group(2)) if match else (description, "-")
+
+
+def parameters_markdown(specs: Sequence[ParameterSpec]) -> str:
+    """A Markdown table of the parameters: name, default, range, unit, meaning."""
+    lines = ["| parameter | default | range | unit | meaning |", "| --- | --- | --- | --- | --- |"]
+    for spec in specs:
+        text, unit = unit_of(spec.description)
+        fixed = " (read at start)" if spec.read_only else ""
+        bounds = format_range(spec) or "-"
+        default = format_default(spec.default)
+        lines.append(f"| `{spec.name}` | `{default}` | {bounds} | {unit} | {text}{fixed} |")
     return "\n".join(lines)
 
 
