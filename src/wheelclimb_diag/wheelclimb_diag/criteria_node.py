@@ -161,6 +161,12 @@ class CriteriaNode(Node):
         self.create_timer(DIAGNOSTICS_PERIOD_S, self._publish_diagnostics)
         self.create_timer(INPUT_END_CHECK_S, self._check_input_end)
         self.add_on_set_parameters_callback(self._on_set_parameters)
+        # Waiting for the stream without end (a watching node stays up): said, and STALE on
+        # /diagnostics until forces come.
+        self.get_logger().info(
+            "waiting for wheelclimb_msgs/WheelRailForces on /wheelclimb/wheel_forces; "
+            "/diagnostics is STALE until then"
+        )
 
     def _make_scorer(self, values: dict) -> scoring.PulseScorer:
         """A scorer for the given parameter values; ValueError when they do not fit together."""
@@ -225,6 +231,8 @@ class CriteriaNode(Node):
             self._yaw_rad = yaw_from_quaternion(q.x, q.y, q.z, q.w)
 
     def _on_forces(self, msg: WheelRailForces) -> None:
+        if self._summary.last_received_s is None:
+            self.get_logger().info("WheelRailForces samples on /wheelclimb/wheel_forces")
         self._summary.received(time.monotonic())
         choice = self._values["climbing_wheel"]
         if choice != "auto":

@@ -55,7 +55,7 @@ import dataclasses
 import time
 
 from wheelclimb_sim.node_parameters import ParameterSpec, declare_parameters, exit_if_help
-from wheelclimb_sim.rig.messages import stamp_ns
+from wheelclimb_sim.rig.messages import IMU_TOPIC, stamp_ns
 
 from wheelclimb_diag.detection import (
     IMU_AXES,
@@ -345,6 +345,10 @@ def make_node(args=None):
         values = state["values"]
         summary: DiagnosticsSummary = state["summary"]
         received_s = time.monotonic()
+        if state["last_stamp_ns"] is None or state["stale_published"]:
+            node.get_logger().info(
+                f"Imu samples on {IMU_TOPIC} from stamp {stamp_s(message.header.stamp):.6f} s"
+            )
         state["stale_published"] = False
         state["last_stamp_ns"] = stamp_ns(message.header.stamp)
         t_s = stamp_s(message.header.stamp)
@@ -381,6 +385,10 @@ def make_node(args=None):
             )
             publish_diagnostics()
             state["stale_published"] = True
+            node.get_logger().info(
+                f"no Imu sample on {IMU_TOPIC} for {values['stale_timeout_s']} s: alarm STALE, "
+                "waiting for the next"
+            )
         if now - state["last_diagnostics_monotonic"] >= values["diagnostics_period_s"]:
             publish_diagnostics()
 
@@ -389,12 +397,17 @@ def make_node(args=None):
         if values["imu_best_effort"]
         else QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE)
     )
-    node.create_subscription(Imu, "/wheelclimb/imu", on_imu, imu_qos)
+    node.create_subscription(Imu, IMU_TOPIC, on_imu, imu_qos)
     # Staleness is wall time: on a simulated clock (use_sim_time) that stops with its source,
     # a ROS-time timer would stop too and never report the silence.
     node.create_timer(0.05, on_timer, clock=Clock(clock_type=ClockType.STEADY_TIME))
     # The current state at once for anyone listening (STALE: no input yet, stamped 0).
     publish_alarm(stale_header(None), AlarmState.STALE, "no input yet")
+    # A node that watches a stream waits for it without end: it says so, and its alarm and
+    # /diagnostics read STALE until samples come (no exit: the alarm must stay up).
+    node.get_logger().info(
+        f"waiting for sensor_msgs/Imu on {IMU_TOPIC}; the alarm is STALE until then"
+    )
     return node
 
 
