@@ -2,7 +2,8 @@
 
 Each module in the given package that defines ``register(subparsers)`` adds one subcommand; the
 parser it registers sets ``func`` (called with the parsed namespace, returning an exit code).
-Both ``wheelclimb-sim`` and ``wheelclimb-diag`` use this, so a new subcommand is a new module.
+Every ``wheelclimb-*`` command uses this, so a new subcommand is a new module; every option's
+help shows its default (:class:`DefaultsHelpFormatter`).
 """
 
 from __future__ import annotations
