@@ -38,6 +38,19 @@ if ! sha256sum --quiet -c "$lock_stamp" >/dev/null 2>&1; then
     sha256sum requirements.lock tools/fix_wheel_cmake_paths.py > "$lock_stamp"
 fi
 
+# The Foxglove WebSocket client the live view's tests drive (npm, pinned by its package-lock).
+client="$root/test/foxglove_client"
+client_stamp="$client/node_modules/.package-lock.sha256"
+if ! (cd "$client" && sha256sum --quiet -c "$client_stamp" >/dev/null 2>&1); then
+    if command -v npm >/dev/null; then
+        echo "setup: npm ci (test/foxglove_client)"
+        (cd "$client" && npm ci --no-audit --no-fund --loglevel=error > "$root/log/npm-ci.txt" 2>&1 \
+            && sha256sum package-lock.json > "$client_stamp") || { cat log/npm-ci.txt >&2; exit 1; }
+    else
+        echo "setup: npm not found: the live view's Foxglove client test will be skipped" >&2
+    fi
+fi
+
 # colcon build when any package source changed since the last successful build.
 build_stamp="$root/install/.wheelclimb_build_stamp"
 if [ ! -f "$build_stamp" ] || [ -n "$(find src -newer "$build_stamp" -not -path '*/__pycache__*' \

@@ -1,0 +1,1 @@
+"""Live view of the wheelclimb diagnostics in Foxglove."""

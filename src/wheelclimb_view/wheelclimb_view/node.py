@@ -1,0 +1,160 @@
+"""``live_view``: the diagnostics live in Foxglove, through the foxglove-sdk WebSocket server.
+
+Wiring only; the channel table, schemas and log times are :mod:`wheelclimb_view.channels`, the
+derived channels :mod:`wheelclimb_view.derived`.
+
+Subscribes (raw: the serialized bytes are passed through to Foxglove, never re-encoded) to every
+topic of :data:`~wheelclimb_view.channels.BRIDGED` and logs each message on a Foxglove channel of
+the same name (schema encoding ``ros2msg``, message encoding ``cdr``), at its header stamp or at
+this node's clock (``use_sim_time`` respected). Derived JSON channels (``/wheelclimb/view/...``):
+each counted peak at its stamp, the peak counter's rest band, the climbing wheel's L/V with the
+latest quasisteady limit scored, the campaign's speed, run and decision.
+
+Parameters: ``host`` (default 127.0.0.1: only this machine's Foxglove can connect), ``port``
+(8765, Foxglove's default; 0: any free port, logged), ``rest_fraction``, ``rest_min_mps``,
+``min_peak_mps`` (the peak counter's, for the rest band; defaults: PeakCounterSettings),
+``rest_band_period_s`` (how often the rest band is drawn).
+"""
+
+from __future__ import annotations
+
+import foxglove
+from rclpy.node import Node
+from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+from rclpy.serialization import deserialize_message
+from std_msgs.msg import String
+from wheelclimb_bag.ros.types import message_class
+from wheelclimb_diag.peak_counter import PeakCounterSettings
+
+from wheelclimb_msgs.msg import DerailmentAlarm, PulseScore, WheelRailForces
+from wheelclimb_view import derived
+from wheelclimb_view.channels import BRIDGED, CDR, ROS2MSG, Bridged, log_time_ns, schema_text
+
+DEPTH = 1000  # a view that stalls briefly catches up (2.5 s at 400 Hz)
+DEFAULT_PORT = 8765
+
+
+def subscription_qos(channel: Bridged) -> QoSProfile:
+    """Reliable (and transient local when latched), or best effort for a sample stream."""
+    return QoSProfile(
+        depth=DEPTH,
+        reliability=ReliabilityPolicy.BEST_EFFORT
+        if channel.best_effort
+        else ReliabilityPolicy.RELIABLE,
+        durability=DurabilityPolicy.TRANSIENT_LOCAL
+        if channel.latched
+        else DurabilityPolicy.VOLATILE,
+    )
+
+
+class LiveViewNode(Node):
+    """A foxglove-sdk WebSocket server and the subscriptions that feed it."""
+
+    def __init__(self) -> None:
+        super().__init__("live_view")
+        counter = PeakCounterSettings()
+        host = self.declare_parameter("host", "127.0.0.1").value
+        port = self.declare_parameter("port", DEFAULT_PORT).value
+        self.rest_settings = PeakCounterSettings(
+            rest_fraction=self.declare_parameter("rest_fraction", counter.rest_fraction).value,
+            rest_min_mps=self.declare_parameter("rest_min_mps", counter.rest_min_mps).value,
+            min_peak_mps=self.declare_parameter("min_peak_mps", counter.min_peak_mps).value,
+        )
+        period_s = self.declare_parameter("rest_band_period_s", 0.05).value
+        self.foxglove_context = foxglove.Context()
+        self.server = foxglove.start_server(
+            name="wheelclimb live view", host=host, port=port, context=self.foxglove_context
+        )
+        self.get_logger().info(f"Foxglove WebSocket server on ws://{host}:{self.server.port}")
+        self.channels = {}
+        for channel in BRIDGED:
+            schema = foxglove.Schema(
+                name=channel.msgtype, encoding=ROS2MSG, data=schema_text(channel.msgtype).encode()
+            )
+            self.channels[channel.topic] = foxglove.Channel(
+                channel.topic, schema=schema, message_encoding=CDR, context=self.foxglove_context
+            )
+            self.create_subscription(
+                message_class(channel.msgtype),
+                channel.topic,
+                self._bridge(channel),
+                subscription_qos(channel),
+                raw=True,
+            )
+        self.derived = {
+            topic: foxglove.Channel(topic, schema=schema, context=self.foxglove_context)
+            for topic, schema in derived.SCHEMAS.items()
+        }
+        self.peaks = derived.PeakMarkers()
+        self.campaign = derived.CampaignTrack()
+        self.band = derived.rest_band((), self.rest_settings)
+        self.quasisteady_limit: float | None = None
+        self.create_timer(period_s, self._draw_rest_band)
+
+    def _now_ns(self) -> int:
+        return self.get_clock().now().nanoseconds
+
+    def _bridge(self, channel: Bridged):
+        foxglove_channel = self.channels[channel.topic]
+        follow = {
+            "/wheelclimb/alarm": self._on_alarm,
+            "/wheelclimb/wheel_forces": self._on_forces,
+            "/wheelclimb/pulse_scores": self._on_pulse,
+            "/wheelclimb/campaign/status": self._on_campaign,
+        }.get(channel.topic)
+
+        def receive(raw: bytes) -> None:
+            try:
+                log_time = log_time_ns(channel, raw, self._now_ns())
+            except ValueError as error:
+                self.get_logger().error(f"{channel.topic}: {error}", throttle_duration_sec=5.0)
+                return
+            foxglove_channel.log(raw, log_time=log_time)
+            if follow is not None:
+                follow(raw, log_time)
+
+        return receive
+
+    def _on_alarm(self, raw: bytes, log_time: int) -> None:
+        alarm = deserialize_message(raw, DerailmentAlarm)
+        velocities = list(alarm.peak_lateral_velocity_mps)
+        for t_ns, marker in self.peaks.update(list(alarm.peak_times_s), velocities):
+            self.derived[derived.PEAKS_TOPIC].log(marker, log_time=t_ns)
+        if alarm.state != DerailmentAlarm.STALE:
+            self.band = derived.rest_band(velocities, self.rest_settings)
+            self.derived[derived.REST_BAND_TOPIC].log(self.band, log_time=log_time)
+
+    def _on_forces(self, raw: bytes, log_time: int) -> None:
+        forces = deserialize_message(raw, WheelRailForces)
+        view = derived.climbing_lv(
+            forces.left_lv, forces.right_lv, forces.climbing_wheel, self.quasisteady_limit
+        )
+        self.derived[derived.CLIMBING_LV_TOPIC].log(view, log_time=log_time)
+
+    def _on_pulse(self, raw: bytes, _log_time: int) -> None:
+        self.quasisteady_limit = deserialize_message(raw, PulseScore).quasisteady_limit
+
+    def _on_campaign(self, raw: bytes, log_time: int) -> None:
+        try:
+            view = self.campaign.update(deserialize_message(raw, String).data)
+        except ValueError as error:
+            self.get_logger().warning(f"campaign status: {error}")
+            return
+        self.derived[derived.CAMPAIGN_TOPIC].log(view, log_time=log_time)
+
+    def _draw_rest_band(self) -> None:
+        self.derived[derived.REST_BAND_TOPIC].log(self.band, log_time=self._now_ns())
+
+    def destroy_node(self) -> None:
+        self.server.stop()
+        super().destroy_node()
+
+
+def main(args=None) -> int:
+    from wheelclimb_sim.spin import spin_node
+
+    return spin_node(LiveViewNode, args)
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
