@@ -44,6 +44,8 @@ def test_a_bad_bag_is_refused_before_anything_starts(tmp_path, capsys, command, 
         (["--remap", "/wheelclimb/imu"], "FROM:=TO"),
         (["--start-offset", "5"], "past the bag's end"),
         (["--clock", "-1"], "clock_hz"),
+        (["--wait-for-subscribers", "-1"], "wait_for_subscribers must be"),
+        (["--wait-for-subscribers-timeout", "nan"], "wait_for_subscribers_timeout_s"),
     ],
 )
 def test_bad_play_options_are_refused(tmp_path, capsys, options, match):

@@ -2,6 +2,12 @@
 
 The options of ``ros2 bag play`` that matter here; the node's parameters carry the same values
 (``ros2 run wheelclimb_bag bag_player --ros-args -p bag:=BAG -p rate:=5.0``).
+
+Unlike ``ros2 bag play``, it waits before the first message until each played topic that a
+wheelclimb node consumes (/wheelclimb/imu, /wheelclimb/wheel_forces; every topic when the bag has
+neither) has ``--wait-for-subscribers`` subscribers (default 1), at most
+``--wait-for-subscribers-timeout`` seconds, says so on stderr and reports the subscribers
+reached per topic; ``--no-wait-for-subscribers`` publishes at once, as ``ros2 bag play`` does.
 """
 
 from __future__ import annotations
@@ -53,6 +59,22 @@ def register(subparsers) -> None:
     parser.add_argument(
         "--read-ahead-queue-size", type=int, default=1000, help="messages read ahead"
     )
+    defaults = PlayOptions()
+    parser.add_argument(
+        "--wait-for-subscribers", type=int, default=defaults.wait_for_subscribers, metavar="N",
+        help="subscribers to wait for on each consumed topic before playing (default "
+        f"{defaults.wait_for_subscribers}; 0: none)",
+    )  # fmt: skip
+    parser.add_argument(
+        "--no-wait-for-subscribers", dest="wait_for_subscribers", action="store_const", const=0,
+        help="publish at once, as ros2 bag play does",
+    )  # fmt: skip
+    parser.add_argument(
+        "--wait-for-subscribers-timeout", type=float, metavar="S",
+        default=defaults.wait_for_subscribers_timeout_s,
+        help="longest wait for them, then play anyway (default "
+        f"{defaults.wait_for_subscribers_timeout_s:g} s)",
+    )  # fmt: skip
     parser.set_defaults(func=run)
 
 
@@ -70,6 +92,8 @@ def run(args: argparse.Namespace) -> int:
         clock_hz=args.clock,
         qos_profile_overrides_path=args.qos_profile_overrides_path,
         read_ahead_queue_size=args.read_ahead_queue_size,
+        wait_for_subscribers=args.wait_for_subscribers,
+        wait_for_subscribers_timeout_s=args.wait_for_subscribers_timeout,
     )
     source = BagSource(args.bag)  # a bad bag or topic choice is said before ROS starts
     try:

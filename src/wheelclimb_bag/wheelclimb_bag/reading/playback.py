@@ -5,6 +5,11 @@ Each message is handed to ``publish`` at its recorded receive time, scaled by th
 its own and is controlled from others (pause, resume, toggle, play next, seek, set rate), as
 ``ros2 bag play``'s player is. The window played is ``[start + start_offset, start +
 start_offset + playback_duration)`` of the bag's receive times (the whole bag by default).
+
+Before the first message, the player waits (by default) until each played topic has the
+subscribers it expects (:func:`expected_subscribers`) or ``wait_for_subscribers_timeout_s`` has
+passed: a bag published before DDS has matched its subscribers is lost to them, and a short bag
+is over before discovery ends. ``wait_for_subscribers=0`` publishes at once, as ``ros2 bag play``.
 """
 
 from __future__ import annotations
@@ -23,6 +28,12 @@ from wheelclimb_bag.reading.read_ahead import END, ReadAheadQueue
 from wheelclimb_bag.reading.source import BagSource, BagTopic
 
 NS = 1_000_000_000
+#: Played topics the project's nodes consume, and the node that does: each waits for
+#: ``wait_for_subscribers`` subscribers by default.
+KNOWN_CONSUMERS = {
+    "/wheelclimb/imu": "diagnostics_node",
+    "/wheelclimb/wheel_forces": "criteria_node",
+}
 
 
 def parse_remaps(remaps: Sequence[str]) -> dict[str, str]:
@@ -52,16 +63,22 @@ class PlayOptions:
     clock_hz: float = 0.0  # 0: no /clock
     qos_profile_overrides_path: str = ""
     read_ahead_queue_size: int = 1000
+    wait_for_subscribers: int = 1  # per topic (expected_subscribers); 0: publish at once
+    wait_for_subscribers_timeout_s: float = 5.0
     remaps: dict[str, str] = field(init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
         check_rate(self.rate)
-        for name in ("start_offset_s", "delay_s", "playback_duration_s", "clock_hz"):
+        names = ("start_offset_s", "delay_s", "playback_duration_s", "clock_hz",
+                 "wait_for_subscribers_timeout_s")  # fmt: skip
+        for name in names:
             value = getattr(self, name)
             if not (math.isfinite(value) and value >= 0.0):
                 raise ValueError(f"{name} must be finite and >= 0, got {value}")
         if self.read_ahead_queue_size < 1:
             raise ValueError("read_ahead_queue_size must be >= 1")
+        if self.wait_for_subscribers < 0:
+            raise ValueError(f"wait_for_subscribers must be >= 0, got {self.wait_for_subscribers}")
         object.__setattr__(self, "remaps", parse_remaps(self.remap))
 
 
@@ -88,6 +105,35 @@ def play_topics(source: BagSource, options: PlayOptions) -> list[PlayTopic]:
         PlayTopic(t.name, options.remaps.get(t.name, t.name), t.msgtype, profiles[t.name])
         for t in chosen
     ]
+
+
+def expected_subscribers(topics: Sequence[PlayTopic], count: int) -> dict[str, int]:
+    """Subscribers to wait for per played topic (the name published on): ``count`` on each
+    topic with a known consumer (:data:`KNOWN_CONSUMERS`, by its name in the bag), or on every
+    topic when none has one; ``count`` 0: none."""
+    known = [t for t in topics if t.bag_name in KNOWN_CONSUMERS] or list(topics)
+    return {t.name: count for t in known} if count else {}
+
+
+def waiting_line(expected: dict[str, int], timeout_s: float) -> str:
+    """The line said before waiting for subscribers."""
+    wanted = ", ".join(f"{topic} ({n})" for topic, n in expected.items())
+    return (
+        f"bag_player: waiting up to {timeout_s:g} s for subscribers of {wanted} before playing"
+        " (--no-wait-for-subscribers: publish at once)"
+    )
+
+
+def reached_line(counts: dict[str, int], expected: dict[str, int], waited_s: float) -> str:
+    """The line said after waiting: subscribers reached per played topic, and whether every
+    expected one came."""
+    reached = ", ".join(
+        f"{topic} {n}" + (f"/{expected[topic]}" if topic in expected else "")
+        for topic, n in counts.items()
+    )
+    short = [t for t, n in expected.items() if counts.get(t, 0) < n]
+    verdict = f"missing on {', '.join(short)}; playing anyway" if short else "all there"
+    return f"bag_player: after {waited_s:.1f} s, subscribers {reached} ({verdict})"
 
 
 class Player:

@@ -5,7 +5,8 @@ Parameters (every option of ``wheelclimb-bag play``, read at start): ``bag`` (pa
 ``loop``, ``start_offset`` [s], ``delay`` [s], ``start_paused``, ``playback_duration`` [s, 0: to
 the end], ``topics`` (names or regular expressions; empty: all), ``exclude`` (regular
 expression), ``remap`` (``from:=to`` strings), ``clock`` [Hz, 0: no /clock],
-``qos_profile_overrides_path``, ``read_ahead_queue_size``, ``progress`` (the terminal line).
+``qos_profile_overrides_path``, ``read_ahead_queue_size``, ``wait_for_subscribers`` (per topic,
+0: publish at once), ``wait_for_subscribers_timeout`` [s], ``progress`` (the terminal line).
 
 Each topic gets a publisher of its recorded type with its recorded QoS; the serialized messages
 are published as they are (no deserialization). With ``clock`` > 0, ``/clock``
@@ -27,7 +28,15 @@ from rclpy.node import Node
 from rosgraph_msgs.msg import Clock
 from std_srvs.srv import Trigger
 
-from wheelclimb_bag.reading.playback import NS, Player, PlayOptions, play_topics
+from wheelclimb_bag.reading.playback import (
+    NS,
+    Player,
+    PlayOptions,
+    expected_subscribers,
+    play_topics,
+    reached_line,
+    waiting_line,
+)
 from wheelclimb_bag.reading.source import BagSource
 from wheelclimb_bag.ros.types import message_class, rclpy_qos
 from wheelclimb_msgs.srv import Seek, SetRate
@@ -46,6 +55,14 @@ PARAMETERS = {
     "clock": ("clock_hz", "publish /clock from bag time at this rate [Hz]; 0: not"),
     "qos_profile_overrides_path": ("qos_profile_overrides_path", "YAML of QoS overrides"),
     "read_ahead_queue_size": ("read_ahead_queue_size", "messages read ahead of playback"),
+    "wait_for_subscribers": (
+        "wait_for_subscribers",
+        "subscribers to wait for on each topic with a known consumer (else on each); 0: none",
+    ),
+    "wait_for_subscribers_timeout": (
+        "wait_for_subscribers_timeout_s",
+        "longest wait for those subscribers before playing anyway [s]",
+    ),
 }
 
 
@@ -67,7 +84,10 @@ def parameter_value(name: str, value: object, default: object) -> object:
 class BagPlayerNode(Node):
     """Publishers, /clock, services and the progress line around one Player."""
 
-    def __init__(self, bag: str = "", options: PlayOptions | None = None) -> None:
+    def __init__(
+        self, bag: str = "", options: PlayOptions | None = None, start: bool = True
+    ) -> None:
+        """``start`` false: playback begins with :meth:`start_playback`."""
         super().__init__("bag_player")
         defaults = options or PlayOptions()
         bag = self.declare_parameter("bag", bag, ParameterDescriptor(description="bag path")).value
@@ -107,6 +127,11 @@ class BagPlayerNode(Node):
         if progress:
             self.create_timer(0.1, self._print_progress)
         self._thread = threading.Thread(target=self.player.run, name="bag playback", daemon=True)
+        if start:
+            self.start_playback()
+
+    def start_playback(self) -> None:
+        """Start the playback thread (its ``delay`` counts from now)."""
         self._thread.start()
 
     def _publish(self, index: int, raw: bytes) -> None:
@@ -183,6 +208,23 @@ class BagPlayerNode(Node):
             executor.spin_once(timeout_sec=0.05)
         return False
 
+    def subscriber_counts(self) -> dict[str, int]:
+        """Subscriptions matched with each played topic's publisher."""
+        return {p.topic_name: p.get_subscription_count() for p in self._publishers}
+
+    def wait_for_subscribers(self, executor) -> None:
+        """Spin until each played topic has the subscribers its options expect (or their
+        timeout), saying so on stderr before and after."""
+        options = self.options
+        expected = expected_subscribers(self.player.topics, options.wait_for_subscribers)
+        if not expected:
+            return
+        print(waiting_line(expected, options.wait_for_subscribers_timeout_s), file=sys.stderr)
+        begun = time.monotonic()
+        self.spin_until_matched(executor, expected, options.wait_for_subscribers_timeout_s)
+        reached = reached_line(self.subscriber_counts(), expected, time.monotonic() - begun)
+        print(reached, file=sys.stderr, flush=True)
+
     def finished(self) -> bool:
         return self.player.finished.is_set()
 
@@ -198,7 +240,8 @@ class BagPlayerNode(Node):
 
     def destroy_node(self) -> None:
         self.player.stop()
-        self._thread.join(timeout=2.0)
+        if self._thread.ident is not None:
+            self._thread.join(timeout=2.0)
         self.source.close()
         super().destroy_node()
 
@@ -209,7 +252,7 @@ def play(bag: str = "", options: PlayOptions | None = None, args: list[str] | No
 
     rclpy.init(args=args)
     try:
-        node = BagPlayerNode(bag, options)
+        node = BagPlayerNode(bag, options, start=False)
     except ValueError as error:
         print(f"bag_player: error: {error}", file=sys.stderr)
         rclpy.try_shutdown()
@@ -218,6 +261,8 @@ def play(bag: str = "", options: PlayOptions | None = None, args: list[str] | No
     executor.add_node(node)
     code = 0
     try:
+        node.wait_for_subscribers(executor)
+        node.start_playback()
         while rclpy.ok() and not node.finished():
             executor.spin_once(timeout_sec=0.1)
     except (KeyboardInterrupt, ExternalShutdownException):
