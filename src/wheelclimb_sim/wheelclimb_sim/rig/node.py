@@ -131,6 +131,13 @@ class RigNode(Node):
         )
         self.declare_parameter("frame_id", "wheelset", ParameterDescriptor(description="frame"))
         self.declare_parameter(
+            "first_run_subscriber_wait_s",
+            5.0,
+            _float_range(
+                0.0, 600.0, "first run: longest wait for an Imu subscriber before publishing [s]"
+            ),
+        )
+        self.declare_parameter(
             "contact_model",
             DEFAULT_CONTACT_MODEL,
             ParameterDescriptor(
@@ -163,6 +170,7 @@ class RigNode(Node):
         self._current_run_id = ""
         self._run_numbers = itertools.count(1)
         self._clock_s = 0.0
+        self._first_run = True
         self._last = {"run_id": "", "outcome": "none yet", "samples": 0, "wall_s": 0.0}
         self.create_timer(1.0, self._publish_diagnostics, callback_group=ReentrantCallbackGroup())
         self.get_logger().info(
@@ -236,6 +244,9 @@ class RigNode(Node):
             self._current_run_id = ""
             self.get_logger().error(response.message)
             return response
+        if self._first_run:
+            self._first_run = False
+            self._wait_for_imu_subscriber()
         wall_start = time.monotonic()
         published, first, last = self._publish_run(rig_run.rows, run_id, rig_run.outcome)
         self._current_run_id = ""
@@ -265,6 +276,27 @@ class RigNode(Node):
         }
         self.get_logger().info(response.message)
         return response
+
+    def _wait_for_imu_subscriber(self) -> None:
+        """Before the first run: wait (at most ``first_run_subscriber_wait_s``, or until a
+        StopRun) until DDS has matched a subscription with the Imu publisher; samples published
+        before that are lost to every subscriber."""
+        if self.imu_pub.get_subscription_count():
+            return
+        bound_s = self._value("first_run_subscriber_wait_s")
+        deadline = time.monotonic() + bound_s
+        while (
+            time.monotonic() < deadline
+            and not self.imu_pub.get_subscription_count()
+            and not self._stop.is_set()
+            and rclpy.ok()
+        ):
+            time.sleep(0.01)
+        found = self.imu_pub.get_subscription_count()
+        self.get_logger().info(
+            f"first run: {IMU_TOPIC} had no subscriber; {found} after waiting "
+            f"{bound_s - max(deadline - time.monotonic(), 0.0):.2f} s (bound {bound_s:g} s)"
+        )
 
     def _publish_run(self, rows: Mapping, run_id: str, outcome: str) -> tuple[int, dict, dict]:
         """Publish the rows paced by real_time_factor; return how many went out and the stamps
