@@ -1,0 +1,120 @@
+"""The live view with a real Foxglove client: @foxglove/ws-protocol (node.js) connected to
+live_view while the simulated rig runs sees every bridged channel with its ros2msg schema and
+cdr encoding, and the alarms it receives are those an rclpy subscriber received on the same run:
+the same count, order, stamps and bytes."""
+
+from __future__ import annotations
+
+import shutil
+import time
+
+import pytest
+
+rclpy = pytest.importorskip("rclpy", reason="system tests need the built workspace (make test)")
+
+from foxglove_support import client_missing, free_port, read_seen, start_client  # noqa: E402
+from ros_support import spin_until, start, stop  # noqa: E402
+
+pytestmark = [pytest.mark.ros, pytest.mark.slow]
+STARTUP_S = 120.0  # the rig compiles or loads its model first
+
+
+def stamp_ns(stamp) -> int:
+    return stamp.sec * 1_000_000_000 + stamp.nanosec
+
+
+@pytest.fixture
+def nodes(executable, ros_env):
+    """rig_node, diagnostics_node, criteria_node and live_view (on a free port)."""
+    if shutil.which("node") is None:
+        pytest.skip("node (node.js) is not installed: the Foxglove client cannot run")
+    assert client_missing() is None, client_missing()
+    port = free_port()
+    processes = [
+        start([executable("wheelclimb_sim", "rig_node"), "--ros-args",
+               "-p", "real_time_factor:=2.0"], ros_env),
+        start([executable("wheelclimb_diag", "diagnostics_node")], ros_env),
+        start([executable("wheelclimb_diag", "criteria_node")], ros_env),
+        start([executable("wheelclimb_view", "live_view"), "--ros-args",
+               "-p", f"port:={port}"], ros_env),
+    ]  # fmt: skip
+    yield f"ws://127.0.0.1:{port}"
+    outputs = [stop(p) for p in processes]
+    assert not [o for o in outputs if "Traceback" in o], outputs
+
+
+def test_a_foxglove_client_sees_every_channel_and_the_alarms_rclpy_saw(nodes, tmp_path):
+    from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+    from rclpy.serialization import deserialize_message
+    from wheelclimb_view.channels import BRIDGED, CDR, ROS2MSG, schema_text
+    from wheelclimb_view.derived import SCHEMAS
+
+    from wheelclimb_msgs.msg import DerailmentAlarm
+    from wheelclimb_msgs.srv import StartRun
+
+    rclpy.init()
+    node = rclpy.create_node("live_view_test")
+    raw_alarms: list[bytes] = []
+    latched = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE,
+                         durability=DurabilityPolicy.TRANSIENT_LOCAL)  # fmt: skip
+    node.create_subscription(DerailmentAlarm, "/wheelclimb/alarm", raw_alarms.append, latched,
+                             raw=True)  # fmt: skip
+    rig = node.create_client(StartRun, "/wheelclimb/start_run")
+    out = tmp_path / "client.jsonl"
+    client = None
+    try:
+        assert rig.wait_for_service(timeout_sec=STARTUP_S), "rig_node did not come up"
+        wanted = {c.topic for c in BRIDGED} | set(SCHEMAS)
+        deadline = time.monotonic() + 60.0
+        while time.monotonic() < deadline:  # the view's server may still be starting
+            client = start_client(nodes, out)
+            if spin_until(node, lambda: set(read_seen(out).channels) >= wanted, 10.0):
+                break
+            client.kill()
+            client.wait()
+        assert set(read_seen(out).channels) >= wanted, out.read_text()
+        assert spin_until(node, lambda: bool(raw_alarms), 30.0), "no alarm from diagnostics_node"
+        spin_until(node, lambda: False, 1.0)  # the client's subscriptions reach the server
+        run = StartRun.Request(
+            force_amplitude_n=60.0, force_hold_s=0.1, forward_speed_mps=5.0, duration_s=1.0
+        )
+        future = rig.call_async(run)
+        assert spin_until(node, future.done, 60.0), "the run did not end"
+        reply = future.result()
+        assert reply.success, reply.message
+        spin_until(node, lambda: False, 2.0)  # the last alarms reach both
+    finally:
+        if client is not None:
+            client.terminate()
+            client.wait(timeout=10)
+        node.destroy_node()
+        rclpy.try_shutdown()
+    seen = read_seen(out)
+    assert not seen.other, seen.other
+    for channel in BRIDGED:
+        advertised = seen.channels[channel.topic]
+        assert (advertised["encoding"], advertised["schemaEncoding"]) == (CDR, ROS2MSG)
+        assert advertised["schemaName"] == channel.msgtype
+        assert advertised["schema"] == schema_text(channel.msgtype)
+    for topic in SCHEMAS:
+        assert seen.channels[topic]["encoding"] == "json", topic
+
+    first, last = stamp_ns(reply.first_sample_stamp), stamp_ns(reply.last_sample_stamp)
+
+    def of_run(payloads: list[bytes]) -> list[tuple[bytes, DerailmentAlarm]]:
+        alarms = [(raw, deserialize_message(raw, DerailmentAlarm)) for raw in payloads]
+        return [(raw, a) for raw, a in alarms if first <= stamp_ns(a.header.stamp) <= last]
+
+    by_rclpy = of_run(raw_alarms)
+    received = seen.of("/wheelclimb/alarm")
+    by_foxglove = of_run([data for _, _, data in received])
+    states = [a.state for _, a in by_rclpy]
+    assert DerailmentAlarm.FLANGE_CONTACT in states, states  # the run had an event to show
+    assert [raw for raw, _ in by_foxglove] == [raw for raw, _ in by_rclpy]  # the bytes, in order
+    assert [stamp_ns(a.header.stamp) for _, a in by_foxglove] == [
+        stamp_ns(a.header.stamp) for _, a in by_rclpy]  # fmt: skip
+    # The log time of each is its header stamp (the rig's simulated time).
+    assert all(t == stamp_ns(deserialize_message(d, DerailmentAlarm).header.stamp)
+               for t, _, d in received)  # fmt: skip
+    assert seen.of("/wheelclimb/lateral_velocity"), "no lateral velocity reached the client"
+    assert seen.of("/wheelclimb/view/peaks"), "no counted peak reached the client"
