@@ -5,6 +5,7 @@ the same count, order, stamps and bytes."""
 
 from __future__ import annotations
 
+import json
 import shutil
 import time
 
@@ -16,6 +17,7 @@ from foxglove_support import client_missing, free_port, read_seen, start_client 
 from ros_support import spin_until, start, stop  # noqa: E402
 
 pytestmark = [pytest.mark.ros, pytest.mark.slow]
+STATUS = "/wheelclimb/campaign/status"
 STARTUP_S = 120.0  # the rig compiles or loads its model first
 
 
@@ -46,6 +48,7 @@ def nodes(executable, ros_env):
 def test_a_foxglove_client_sees_every_channel_and_the_alarms_rclpy_saw(nodes, tmp_path):
     from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
     from rclpy.serialization import deserialize_message
+    from std_msgs.msg import String
     from wheelclimb_view.channels import BRIDGED, CDR, ROS2MSG, schema_text
     from wheelclimb_view.derived import SCHEMAS
 
@@ -60,6 +63,11 @@ def test_a_foxglove_client_sees_every_channel_and_the_alarms_rclpy_saw(nodes, tm
     node.create_subscription(DerailmentAlarm, "/wheelclimb/alarm", raw_alarms.append, latched,
                              raw=True)  # fmt: skip
     rig = node.create_client(StartRun, "/wheelclimb/start_run")
+    # The campaign's events, as its node publishes them (std_msgs/String, JSON, latched).
+    status = node.create_publisher(String, STATUS, latched)
+    events = [{"event": "start_run", "speed_mps": 5.0, "run_id": "view-01-5mps"},
+              {"event": "run_done", "speed_mps": 5.0, "run_id": "view-01-5mps",
+               "decision": "CONTINUE", "reason": "one peak"}]  # fmt: skip
     out = tmp_path / "client.jsonl"
     client = None
     try:
@@ -78,10 +86,12 @@ def test_a_foxglove_client_sees_every_channel_and_the_alarms_rclpy_saw(nodes, tm
         run = StartRun.Request(
             force_amplitude_n=60.0, force_hold_s=0.1, forward_speed_mps=5.0, duration_s=1.0
         )
+        status.publish(String(data=json.dumps(events[0])))
         future = rig.call_async(run)
         assert spin_until(node, future.done, 60.0), "the run did not end"
         reply = future.result()
         assert reply.success, reply.message
+        status.publish(String(data=json.dumps(events[1])))
         spin_until(node, lambda: False, 2.0)  # the last alarms reach both
     finally:
         if client is not None:
@@ -118,3 +128,9 @@ def test_a_foxglove_client_sees_every_channel_and_the_alarms_rclpy_saw(nodes, tm
                for t, _, d in received)  # fmt: skip
     assert seen.of("/wheelclimb/lateral_velocity"), "no lateral velocity reached the client"
     assert seen.of("/wheelclimb/view/peaks"), "no counted peak reached the client"
+    # The campaign's events: passed through, and their speed, run and decision derived.
+    passed = [deserialize_message(d, String).data for _, _, d in seen.of(STATUS)]
+    assert passed == [json.dumps(e) for e in events]
+    course = [json.loads(d) for _, _, d in seen.of("/wheelclimb/view/campaign")]
+    assert [(c["event"], c["run"], c.get("decision")) for c in course] == [
+        ("start_run", 1, None), ("run_done", 1, "CONTINUE")]  # fmt: skip
