@@ -62,7 +62,8 @@ def test_help_shows_defaults_and_exits(executable, ros_env, package, name, comma
     )
     print(f"{name} --help: {time.monotonic() - start:.2f} s")
     assert result.returncode == 0, result.stderr
-    assert default in result.stdout, result.stdout
+    # The columns widen with the longest parameter name: compare with white space folded.
+    assert " ".join(default.split()) in " ".join(result.stdout.split()), result.stdout
 
 
 def test_unknown_executable_is_a_clear_error(executable):
