@@ -14,7 +14,7 @@ rclpy = pytest.importorskip("rclpy", reason="system tests need the built workspa
 from ros_support import spin_until, start, stop  # noqa: E402
 from wheelclimb_sim.rig.messages import stamp_ns  # noqa: E402
 
-pytestmark = pytest.mark.ros
+pytestmark = [pytest.mark.ros, pytest.mark.slow]
 #: wheelclimb-rig's default --wait-s is 5 s; two interpreter starts (ros2-from-pypi.md) on a
 #: loaded machine stay well inside the issue's 10 s.
 NO_RIG_BOUND_S = 10.0

@@ -14,6 +14,9 @@ Topics (docs/architecture.md, rig_messages): ``/wheelclimb/imu`` (sensor_msgs/Im
 message carries the outcome), ``/clock`` (rosgraph_msgs/Clock, parameter ``publish_clock``) and
 ``/diagnostics``.
 
+Parameters: :data:`PARAMETERS` (docs/parameters.md, "rig_node's parameters"; ``rig_node --help``;
+an example file in config/rig_node.yaml).
+
 Stamps are simulated time on one clock that runs on from run to run (each run starts
 ``run_gap_s`` after the previous one ended), so subscribers never see time go backwards; with
 ``publish_clock`` that clock is on ``/clock`` for ``use_sim_time`` subscribers.
