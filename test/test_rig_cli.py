@@ -163,3 +163,32 @@ def test_a_run_from_the_shell_then_a_stale_period_then_another_in_one_time_base(
         if alarm.state in (DerailmentAlarm.NORMAL, DerailmentAlarm.STALE):
             continue
         assert alarm.peak_count >= (2 if alarm.state == DerailmentAlarm.MARGINAL else 1), alarm
+
+
+def test_a_rig_killed_during_a_run_is_noticed_within_its_heartbeat_bound(rig, executable, ros_env):
+    """Last in the module: it kills the module's rig. A killed process stays in the DDS graph
+    until its lease ends (~20 s); its status on /diagnostics stops at once."""
+    import signal
+
+    from wheelclimb_sim.rig_cli.client import HEARTBEAT_S
+
+    node, _, rig_process = rig
+    process = subprocess.Popen(
+        [executable("wheelclimb_sim", "wheelclimb-rig"), *RUN, "--duration-s", "30"],
+        env=ros_env,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+    spin_until(node, lambda: False, 3.0)  # the run under way (real time: 30 s to go)
+    assert process.poll() is None, process.communicate()
+    rig_process.send_signal(signal.SIGKILL)
+    killed_s = time.monotonic()
+    assert spin_until(node, lambda: process.poll() is not None, 30.0), "wheelclimb-rig hung"
+    took_s = time.monotonic() - killed_s
+    print(f"wheelclimb-rig ended {took_s:.2f} s after the rig was killed")
+    _, err = process.communicate()
+    assert process.returncode == 1
+    assert took_s < HEARTBEAT_S + 3.0  # the heartbeat's bound, its 1 s period, start-up slack
+    lines = err.strip().splitlines()
+    assert len(lines) == 1 and "rig_node gone" in lines[0], lines

@@ -48,6 +48,7 @@ from wheelclimb_sim.rig.messages import (
     IMU_TOPIC,
     OUTCOME_CODES,
     STATE_TOPIC,
+    STATUS_NAME,
     sample_messages,
     state_fields,
 )
@@ -322,7 +323,7 @@ class RigNode(Node):
     def _publish_diagnostics(self) -> None:
         status = DiagnosticStatus(
             level=DiagnosticStatus.OK,
-            name="wheelclimb rig",
+            name=STATUS_NAME,
             hardware_id="simulated rig",
             message=f"running {self._current_run_id}" if self._current_run_id else "idle",
             values=[KeyValue(key=k, value=str(v)) for k, v in self._last.items()]

@@ -6,6 +6,8 @@ from __future__ import annotations
 import os
 import time
 
+from wheelclimb_sim.rig.messages import STATUS_NAME
+
 START_RUN = "/wheelclimb/start_run"
 STOP_RUN = "/wheelclimb/stop_run"
 #: Default longest wait for the rig's service to appear [s]: discovery on loopback takes well
@@ -13,6 +15,10 @@ STOP_RUN = "/wheelclimb/stop_run"
 SERVICE_WAIT_S = 5.0
 #: A service the graph no longer shows for this long during a call has gone [s].
 GONE_S = 2.0
+#: The rig's /diagnostics status (every second, also while it runs) silent this long during a
+#: call: the rig is gone [s]. A killed process leaves the graph only when its DDS lease ends
+#: (~20 s); its heartbeat stops at once.
+HEARTBEAT_S = 5.0
 #: Longest wait for StopRun's answer after a run given up (timeout, Ctrl-C) [s].
 STOP_WAIT_S = 2.0
 
@@ -22,7 +28,11 @@ class ServiceMissingError(TimeoutError):
 
 
 class NoAnswerError(TimeoutError):
-    """The call was made but no answer came within the wait (or the service went away)."""
+    """The call was made but no answer came within the wait (or the rig went away: ``gone``)."""
+
+    def __init__(self, message: str, gone: bool = False) -> None:
+        super().__init__(message)
+        self.gone = gone
 
 
 def type_name(service_type) -> str:
@@ -39,12 +49,19 @@ class RigClient:
 
     def __enter__(self) -> RigClient:
         import rclpy
+        from diagnostic_msgs.msg import DiagnosticArray
         from rclpy.signals import SignalHandlerOptions
 
         rclpy.init(args=[], signal_handler_options=SignalHandlerOptions.NO)
         self._rclpy = rclpy
         self.node = rclpy.create_node(f"wheelclimb_rig_{os.getpid()}")
+        self.heartbeat_s: float | None = None  # when the rig's status last came (monotonic)
+        self.node.create_subscription(DiagnosticArray, "/diagnostics", self._on_diagnostics, 10)
         return self
+
+    def _on_diagnostics(self, array) -> None:
+        if any(status.name == STATUS_NAME for status in array.status):
+            self.heartbeat_s = time.monotonic()
 
     def __exit__(self, *_exc) -> None:
         self.node.destroy_node()
@@ -55,8 +72,9 @@ class RigClient:
 
         Raises:
             ServiceMissingError: no such service within ``wait_s``.
-            NoAnswerError: no response within ``answer_s`` of the request, or the service gone from
-                the graph for ``GONE_S`` meanwhile.
+            NoAnswerError: no response within ``answer_s`` of the request, or the rig gone
+                meanwhile (its service out of the graph for ``GONE_S``, or its status, once
+                heard, silent for ``HEARTBEAT_S``).
         """
         client = self.node.create_client(service_type, name)
         domain = os.environ.get("ROS_DOMAIN_ID", "0")
@@ -76,7 +94,13 @@ class RigClient:
             elif gone_since is None:
                 gone_since = now
             elif now - gone_since > GONE_S:
-                raise NoAnswerError(f"{name} went away before answering (rig_node stopped?)")
+                raise NoAnswerError(f"{name} went away before answering (rig_node stopped?)", True)
+            if self.heartbeat_s is not None and now - self.heartbeat_s > HEARTBEAT_S:
+                raise NoAnswerError(
+                    f"no status from rig_node on /diagnostics for {HEARTBEAT_S:g} s while "
+                    f"waiting for {name}: rig_node gone?",
+                    True,
+                )
             if now > deadline and not future.done():
                 future.cancel()
                 raise NoAnswerError(f"no answer from {name} within {answer_s:g} s of the request")

@@ -30,7 +30,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
             "for the run to end and prints its summary: the truth (the simulator's outcome), the "
             "first and last sample stamps, the sample count. Waits at most --wait-s for the "
             "service (then exit 2) and --answer-s for the answer (then exit 1), with one line "
-            "saying which; Ctrl-C or a run given up stops the run (StopRun). Exit 0: the run "
+            "saying which; a rig whose status on /diagnostics stops for 5 s is gone (exit 1). "
+            "Ctrl-C or a run given up stops the run (StopRun). Exit 0: the run "
             "completed; 1: refused, stopped or given up; 2: bad options or no service."
         ),
         formatter_class=argparse.RawDescriptionHelpFormatter,
@@ -91,12 +92,14 @@ def run(args: argparse.Namespace) -> int:
                 StartRun, START_RUN, StartRun.Request(**fields), args.wait_s, args.answer_s
             )
         except (NoAnswerError, KeyboardInterrupt) as why:
-            # The run may still be going: stop it (bounded; the rig may be gone already).
-            try:
-                rig.call(StopRun, STOP_RUN, StopRun.Request(), STOP_WAIT_S, STOP_WAIT_S)
-                stopped = "; run stopped"
-            except TimeoutError:
-                stopped = "; StopRun unanswered"
+            # The run may still be going: stop it (bounded), unless the rig is gone.
+            stopped = ""
+            if not getattr(why, "gone", False):
+                try:
+                    rig.call(StopRun, STOP_RUN, StopRun.Request(), STOP_WAIT_S, STOP_WAIT_S)
+                    stopped = "; run stopped"
+                except TimeoutError:
+                    stopped = "; StopRun unanswered"
             reason = str(why) or "interrupted"
             print(f"wheelclimb-rig run: error: {reason}{stopped}", file=sys.stderr)
             return 1
