@@ -106,7 +106,8 @@ def wire(node, alarms, executable, env, attempts: int = 5) -> list[dict]:
 def test_a_run_from_the_shell_then_a_stale_period_then_another_in_one_time_base(
     rig, executable, ros_env
 ):
-    from rcl_interfaces.srv import GetParameters
+    from rcl_interfaces.srv import GetParameters, ListParameters
+    from wheelclimb_sim.rig.node import PARAMETERS
 
     from wheelclimb_msgs.msg import DerailmentAlarm
 
@@ -118,6 +119,14 @@ def test_a_run_from_the_shell_then_a_stale_period_then_another_in_one_time_base(
     assert spin_until(node, future.done, 10.0)
     assert [v.double_value for v in future.result().values[:1]] == [0.5]
     assert future.result().values[1].string_value == "rigid"
+    # Its declared parameters are the documented table's (docs/parameters.md is generated from
+    # PARAMETERS), beside the two every rclpy node has.
+    lister = node.create_client(ListParameters, "/rig_node/list_parameters")
+    assert lister.wait_for_service(timeout_sec=10.0)
+    listed = lister.call_async(ListParameters.Request())
+    assert spin_until(node, listed.done, 10.0)
+    rclpy_own = {"use_sim_time", "start_type_description_service"}
+    assert set(listed.result().result.names) - rclpy_own == {spec.name for spec in PARAMETERS}
     assert spin_until(node, lambda: bool(alarms), 30.0), "no alarm from diagnostics_node"
     wiring = wire(node, alarms, executable, ros_env)
 
