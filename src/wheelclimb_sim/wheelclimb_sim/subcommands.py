@@ -11,6 +11,7 @@ from __future__ import annotations
 import argparse
 import importlib
 import pkgutil
+import re
 import sys
 from collections.abc import Sequence
 from types import ModuleType
@@ -18,10 +19,15 @@ from types import ModuleType
 
 class DefaultsHelpFormatter(argparse.ArgumentDefaultsHelpFormatter):
     """Help that ends each option's text with its default, unless the default is None, False or
-    empty (nothing to show: the text says what then) or the text names it already."""
+    empty (nothing to show: the text says what then) or the text names it already ("default
+    rigid", "%(default)s")."""
 
     def _get_help_string(self, action: argparse.Action) -> str | None:
-        if action.default is None or action.default is False or action.default == "":
+        default = action.default
+        if default is None or default is False or default == "":
+            return action.help
+        named = rf"\bdefault:? {re.escape(str(default))}(?![\w.])"
+        if action.help and re.search(named, action.help):
             return action.help
         return super()._get_help_string(action)
 
