@@ -20,6 +20,8 @@ from collections.abc import Mapping
 IMU_TOPIC = "/wheelclimb/imu"
 FORCES_TOPIC = "/wheelclimb/wheel_forces"
 STATE_TOPIC = "/wheelclimb/state"
+START_RUN_SERVICE = "/wheelclimb/start_run"
+STOP_RUN_SERVICE = "/wheelclimb/stop_run"
 #: The name of the rig's status on /diagnostics (once a second, also during a run).
 STATUS_NAME = "wheelclimb rig"
 

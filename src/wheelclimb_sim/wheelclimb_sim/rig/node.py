@@ -47,8 +47,10 @@ from wheelclimb_sim.rig.messages import (
     FORCES_TOPIC,
     IMU_TOPIC,
     OUTCOME_CODES,
+    START_RUN_SERVICE,
     STATE_TOPIC,
     STATUS_NAME,
+    STOP_RUN_SERVICE,
     sample_messages,
     state_fields,
 )
@@ -151,12 +153,12 @@ class RigNode(Node):
         self.diagnostics_pub = self.create_publisher(DiagnosticArray, "/diagnostics", 10)
         self.create_service(
             StartRun,
-            "/wheelclimb/start_run",
+            START_RUN_SERVICE,
             self._start_run,
             callback_group=MutuallyExclusiveCallbackGroup(),
         )
         self.create_service(
-            StopRun, "/wheelclimb/stop_run", self._stop_run, callback_group=ReentrantCallbackGroup()
+            StopRun, STOP_RUN_SERVICE, self._stop_run, callback_group=ReentrantCallbackGroup()
         )
         self._stop = threading.Event()
         self._current_run_id = ""

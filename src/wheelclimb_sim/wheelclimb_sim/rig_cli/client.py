@@ -8,8 +8,6 @@ import time
 
 from wheelclimb_sim.rig.messages import STATUS_NAME
 
-START_RUN = "/wheelclimb/start_run"
-STOP_RUN = "/wheelclimb/stop_run"
 #: Default longest wait for the rig's service to appear [s]: discovery on loopback takes well
 #: under a second once the node is up, and the command must give up within 10 s.
 SERVICE_WAIT_S = 5.0

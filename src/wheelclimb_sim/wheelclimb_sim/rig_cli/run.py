@@ -6,15 +6,9 @@ import argparse
 import json
 import sys
 
+from wheelclimb_sim.rig.messages import START_RUN_SERVICE, STOP_RUN_SERVICE
 from wheelclimb_sim.rig.start_run import INPUT_SHAPES, format_summary, request_fields, run_summary
-from wheelclimb_sim.rig_cli.client import (
-    SERVICE_WAIT_S,
-    START_RUN,
-    STOP_RUN,
-    STOP_WAIT_S,
-    NoAnswerError,
-    RigClient,
-)
+from wheelclimb_sim.rig_cli.client import SERVICE_WAIT_S, STOP_WAIT_S, NoAnswerError, RigClient
 
 #: Default longest wait for the run's answer [s]: the rig answers once its last sample is out,
 #: duration / real_time_factor after the simulation (seconds on the elastic model).
@@ -26,15 +20,14 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         "run",
         help="one run of a running rig_node (StartRun), its summary when it has ended",
         description=(
-            f"Calls {START_RUN} (wheelclimb_msgs/srv/StartRun) on a running rig_node, waits "
-            "for the run to end and prints its summary: the truth (the simulator's outcome), the "
-            "first and last sample stamps, the sample count. Waits at most --wait-s for the "
-            "service (then exit 2) and --answer-s for the answer (then exit 1), with one line "
-            "saying which; a rig whose status on /diagnostics stops for 5 s is gone (exit 1). "
-            "Ctrl-C or a run given up stops the run (StopRun). Exit 0: the run "
-            "completed; 1: refused, stopped or given up; 2: bad options or no service."
+            f"Calls {START_RUN_SERVICE} (wheelclimb_msgs/srv/StartRun) on a running "
+            "rig_node, waits for the run to end and prints its summary: the truth (the "
+            "simulator's outcome), the first and last sample stamps, the sample count. Waits at "
+            "most --wait-s for the service (then exit 2) and --answer-s for the answer (then "
+            "exit 1), with one line saying which; a rig whose status on /diagnostics stops for "
+            "5 s is gone (exit 1). Ctrl-C or a run given up stops the run (StopRun). Exit 0: "
+            "the run completed; 1: refused, stopped or given up; 2: bad options or no service."
         ),
-        formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     parser.add_argument(
         "--params", default="", help="parameter set (scale_rig, full_scale, a YAML path); "
@@ -89,14 +82,14 @@ def run(args: argparse.Namespace) -> int:
     with RigClient() as rig:
         try:
             response = rig.call(
-                StartRun, START_RUN, StartRun.Request(**fields), args.wait_s, args.answer_s
+                StartRun, START_RUN_SERVICE, StartRun.Request(**fields), args.wait_s, args.answer_s
             )
         except (NoAnswerError, KeyboardInterrupt) as why:
             # The run may still be going: stop it (bounded), unless the rig is gone.
             stopped = ""
             if not getattr(why, "gone", False):
                 try:
-                    rig.call(StopRun, STOP_RUN, StopRun.Request(), STOP_WAIT_S, STOP_WAIT_S)
+                    rig.call(StopRun, STOP_RUN_SERVICE, StopRun.Request(), STOP_WAIT_S, STOP_WAIT_S)
                     stopped = "; run stopped"
                 except TimeoutError:
                     stopped = "; StopRun unanswered"

@@ -5,7 +5,8 @@ from __future__ import annotations
 import argparse
 import json
 
-from wheelclimb_sim.rig_cli.client import SERVICE_WAIT_S, STOP_RUN, STOP_WAIT_S, RigClient
+from wheelclimb_sim.rig.messages import STOP_RUN_SERVICE
+from wheelclimb_sim.rig_cli.client import SERVICE_WAIT_S, STOP_WAIT_S, RigClient
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
@@ -13,9 +14,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         "stop",
         help="end the run in progress (StopRun)",
         description=(
-            f"Calls {STOP_RUN} (wheelclimb_msgs/srv/StopRun) and prints the rig's answer. Waits "
-            "at most --wait-s for the service, then exits 2 with one line. Exit 0 when the rig "
-            "answered, also with no run in progress (its message says so)."
+            f"Calls {STOP_RUN_SERVICE} (wheelclimb_msgs/srv/StopRun) and prints the rig's "
+            "answer. Waits at most --wait-s for the service, then exits 2 with one line. Exit 0 "
+            "when the rig answered, also with no run in progress (its message says so)."
         ),
     )
     parser.add_argument(
@@ -29,7 +30,7 @@ def stop(args: argparse.Namespace) -> int:
     from wheelclimb_msgs.srv import StopRun
 
     with RigClient() as rig:
-        response = rig.call(StopRun, STOP_RUN, StopRun.Request(), args.wait_s, STOP_WAIT_S)
+        response = rig.call(StopRun, STOP_RUN_SERVICE, StopRun.Request(), args.wait_s, STOP_WAIT_S)
     answer = {"success": response.success, "run_id": response.run_id, "message": response.message}
     print(json.dumps(answer) if args.json else response.message)
     return 0
