@@ -14,7 +14,7 @@ rclpy = pytest.importorskip("rclpy", reason="system tests need the built workspa
 from ros_support import spin_until, start, stop  # noqa: E402
 from wheelclimb_sim.rig.messages import stamp_ns  # noqa: E402
 
-pytestmark = pytest.mark.ros
+pytestmark = [pytest.mark.ros, pytest.mark.slow]
 #: wheelclimb-rig's default --wait-s is 5 s; two interpreter starts (ros2-from-pypi.md) on a
 #: loaded machine stay well inside the issue's 10 s.
 NO_RIG_BOUND_S = 10.0
@@ -106,7 +106,8 @@ def wire(node, alarms, executable, env, attempts: int = 5) -> list[dict]:
 def test_a_run_from_the_shell_then_a_stale_period_then_another_in_one_time_base(
     rig, executable, ros_env
 ):
-    from rcl_interfaces.srv import GetParameters
+    from rcl_interfaces.srv import GetParameters, ListParameters
+    from wheelclimb_sim.rig.node import PARAMETERS
 
     from wheelclimb_msgs.msg import DerailmentAlarm
 
@@ -118,6 +119,14 @@ def test_a_run_from_the_shell_then_a_stale_period_then_another_in_one_time_base(
     assert spin_until(node, future.done, 10.0)
     assert [v.double_value for v in future.result().values[:1]] == [0.5]
     assert future.result().values[1].string_value == "rigid"
+    # Its declared parameters are the documented table's (docs/parameters.md is generated from
+    # PARAMETERS), beside the two every rclpy node has.
+    lister = node.create_client(ListParameters, "/rig_node/list_parameters")
+    assert lister.wait_for_service(timeout_sec=10.0)
+    listed = lister.call_async(ListParameters.Request())
+    assert spin_until(node, listed.done, 10.0)
+    rclpy_own = {"use_sim_time", "start_type_description_service"}
+    assert set(listed.result().result.names) - rclpy_own == {spec.name for spec in PARAMETERS}
     assert spin_until(node, lambda: bool(alarms), 30.0), "no alarm from diagnostics_node"
     wiring = wire(node, alarms, executable, ros_env)
 
@@ -163,3 +172,32 @@ def test_a_run_from_the_shell_then_a_stale_period_then_another_in_one_time_base(
         if alarm.state in (DerailmentAlarm.NORMAL, DerailmentAlarm.STALE):
             continue
         assert alarm.peak_count >= (2 if alarm.state == DerailmentAlarm.MARGINAL else 1), alarm
+
+
+def test_a_rig_killed_during_a_run_is_noticed_within_its_heartbeat_bound(rig, executable, ros_env):
+    """Last in the module: it kills the module's rig. A killed process stays in the DDS graph
+    until its lease ends (~20 s); its status on /diagnostics stops at once."""
+    import signal
+
+    from wheelclimb_sim.rig_cli.client import HEARTBEAT_S
+
+    node, _, rig_process = rig
+    process = subprocess.Popen(
+        [executable("wheelclimb_sim", "wheelclimb-rig"), *RUN, "--duration-s", "30"],
+        env=ros_env,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+    spin_until(node, lambda: False, 3.0)  # the run under way (real time: 30 s to go)
+    assert process.poll() is None, process.communicate()
+    rig_process.send_signal(signal.SIGKILL)
+    killed_s = time.monotonic()
+    assert spin_until(node, lambda: process.poll() is not None, 30.0), "wheelclimb-rig hung"
+    took_s = time.monotonic() - killed_s
+    print(f"wheelclimb-rig ended {took_s:.2f} s after the rig was killed")
+    _, err = process.communicate()
+    assert process.returncode == 1
+    assert took_s < HEARTBEAT_S + 3.0  # the heartbeat's bound, its 1 s period, start-up slack
+    lines = err.strip().splitlines()
+    assert len(lines) == 1 and "rig_node gone" in lines[0], lines

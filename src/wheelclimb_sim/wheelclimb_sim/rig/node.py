@@ -14,6 +14,9 @@ Topics (docs/architecture.md, rig_messages): ``/wheelclimb/imu`` (sensor_msgs/Im
 message carries the outcome), ``/clock`` (rosgraph_msgs/Clock, parameter ``publish_clock``) and
 ``/diagnostics``.
 
+Parameters: :data:`PARAMETERS` (docs/parameters.md, "rig_node's parameters"; ``rig_node --help``;
+an example file in config/rig_node.yaml).
+
 Stamps are simulated time on one clock that runs on from run to run (each run starts
 ``run_gap_s`` after the previous one ended), so subscribers never see time go backwards; with
 ``publish_clock`` that clock is on ``/clock`` for ``use_sim_time`` subscribers.
@@ -44,7 +47,10 @@ from wheelclimb_sim.rig.messages import (
     FORCES_TOPIC,
     IMU_TOPIC,
     OUTCOME_CODES,
+    START_RUN_SERVICE,
     STATE_TOPIC,
+    STATUS_NAME,
+    STOP_RUN_SERVICE,
     sample_messages,
     state_fields,
 )
@@ -153,12 +159,12 @@ class RigNode(Node):
         self.diagnostics_pub = self.create_publisher(DiagnosticArray, "/diagnostics", 10)
         self.create_service(
             StartRun,
-            "/wheelclimb/start_run",
+            START_RUN_SERVICE,
             self._start_run,
             callback_group=MutuallyExclusiveCallbackGroup(),
         )
         self.create_service(
-            StopRun, "/wheelclimb/stop_run", self._stop_run, callback_group=ReentrantCallbackGroup()
+            StopRun, STOP_RUN_SERVICE, self._stop_run, callback_group=ReentrantCallbackGroup()
         )
         self._stop = threading.Event()
         self._current_run_id = ""
@@ -350,7 +356,7 @@ class RigNode(Node):
     def _publish_diagnostics(self) -> None:
         status = DiagnosticStatus(
             level=DiagnosticStatus.OK,
-            name="wheelclimb rig",
+            name=STATUS_NAME,
             hardware_id="simulated rig",
             message=f"running {self._current_run_id}" if self._current_run_id else "idle",
             values=[KeyValue(key=k, value=str(v)) for k, v in self._last.items()]
