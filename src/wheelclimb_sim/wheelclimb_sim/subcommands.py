@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import argparse
 import importlib
+import os
 import pkgutil
 import sys
 from collections.abc import Sequence
@@ -27,11 +28,32 @@ def build_parser(package: ModuleType, prog: str, description: str) -> argparse.A
     return parser
 
 
+#: Exit code after the reader of stdout went away (a shell's for a process ended by SIGPIPE).
+BROKEN_PIPE_EXIT = 128 + 13
+
+
 def run(package: ModuleType, prog: str, description: str, argv: Sequence[str] | None) -> int:
-    """Parse ``argv`` and run the chosen subcommand; errors go to stderr with exit code 2."""
+    """Parse ``argv`` and run the chosen subcommand; errors go to stderr with exit code 2.
+
+    A closed stdout (``... | head``) ends the command quietly with :data:`BROKEN_PIPE_EXIT`.
+    """
+    try:
+        try:
+            return _run(package, prog, description, argv)
+        finally:
+            sys.stdout.flush()  # a closed pipe shows here, not in the interpreter's exit
+    except BrokenPipeError:
+        # Python's advice (signal module, "Note on SIGPIPE"): no more writes to the closed pipe.
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return BROKEN_PIPE_EXIT
+
+
+def _run(package: ModuleType, prog: str, description: str, argv: Sequence[str] | None) -> int:
     args = build_parser(package, prog, description).parse_args(argv)
     try:
         return int(args.func(args) or 0)
+    except BrokenPipeError:
+        raise
     except (ValueError, OSError) as error:
         print(f"{prog} {args.command}: error: {error}", file=sys.stderr)
         return 2
