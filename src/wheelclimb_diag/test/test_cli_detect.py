@@ -159,7 +159,17 @@ def test_bag_with_a_remapped_accelerometer_axis(tmp_path, capsys) -> None:
 def test_unreadable_bag_and_missing_topic(tmp_path, capsys) -> None:
     (tmp_path / "empty").mkdir()
     assert main(["detect", "--bag", str(tmp_path / "empty")]) == 2
-    assert "unreadable bag" in capsys.readouterr().err
+    assert "not a rosbag2 bag" in capsys.readouterr().err
     bag = write_bag(tmp_path / "bag", *recording(), axis="y", sign=1.0)
     assert main(["detect", "--bag", str(bag), "--topic", "/other"]) == 2
     assert "no topic /other" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("command", ["detect", "score"])
+def test_a_bag_whose_recorder_was_killed_points_to_reindex(tmp_path, capsys, command) -> None:
+    bag = write_bag(tmp_path / "bag", *recording(), axis="y", sign=1.0)
+    (bag / "metadata.yaml").unlink()  # as a killed recorder leaves it
+    assert main([command, "--bag", str(bag)]) == 2
+    err = capsys.readouterr().err
+    assert f"run `wheelclimb-bag reindex {bag}` first" in err
+    assert err.count("\n") == 1  # one line, not rosbags' traceback

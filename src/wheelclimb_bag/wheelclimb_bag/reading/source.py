@@ -14,8 +14,7 @@ from pathlib import Path
 
 from rosbags.interfaces import Connection, Qos
 from rosbags.rosbag2 import Reader
-
-from wheelclimb_bag.writing.metadata import STORAGE_SUFFIXES
+from wheelclimb_sim.bag_files import check_bag_path
 
 
 @dataclass(frozen=True)
@@ -32,15 +31,7 @@ def open_reader(path: str | Path) -> Reader:
     """An open rosbags Reader of a bag directory (or one storage file); ValueError saying
     what is wrong with the bag."""
     path = Path(path)
-    if not path.exists():
-        raise ValueError(f"{path}: no such bag")
-    if path.is_dir() and not (path / "metadata.yaml").is_file():
-        if any(path.glob(f"*{suffix}") for suffix in STORAGE_SUFFIXES.values()):
-            raise ValueError(
-                f"{path}: no metadata.yaml: its recorder did not finish;"
-                f" run `wheelclimb-bag reindex {path}` first"
-            )
-        raise ValueError(f"{path}: not a rosbag2 bag (no metadata.yaml)")
+    check_bag_path(path)
     try:
         reader = Reader(path)
         reader.open()

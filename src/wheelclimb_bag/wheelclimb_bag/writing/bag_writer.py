@@ -24,9 +24,9 @@ from rosbags.rosbag2.storage_mcap import McapWriter
 from rosbags.rosbag2.storage_sqlite3 import Sqlite3Writer
 from rosbags.typesys import TypesysError
 from rosbags.typesys.store import Typestore
+from wheelclimb_sim.bag_files import STORAGE_SUFFIXES
 
 from wheelclimb_bag.writing.metadata import (
-    STORAGE_SUFFIXES,
     FileSummary,
     TopicSummary,
     bag_information,

@@ -14,7 +14,6 @@ from rosbags.rosbag2.metadata import dump_qos_v9
 from ruamel.yaml import YAML
 
 VERSION = 9
-STORAGE_SUFFIXES = {"mcap": ".mcap", "sqlite3": ".db3"}
 
 
 @dataclass

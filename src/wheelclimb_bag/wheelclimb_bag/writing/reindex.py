@@ -18,9 +18,9 @@ import struct
 from pathlib import Path
 
 from rosbags.rosbag2 import Reader
+from wheelclimb_sim.bag_files import STORAGE_SUFFIXES
 
 from wheelclimb_bag.writing.metadata import (
-    STORAGE_SUFFIXES,
     FileSummary,
     TopicSummary,
     bag_information,

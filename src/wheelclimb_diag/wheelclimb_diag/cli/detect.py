@@ -87,9 +87,11 @@ def read_csv(path: Path, time_column: str, accel_column: str) -> tuple[np.ndarra
 def read_bag(path: Path, topic: str, axis: str, sign: float) -> tuple[np.ndarray, np.ndarray]:
     """Header stamps [s] and signed lateral accelerations [m/s^2] of a bag's Imu messages."""
     from rosbags.highlevel import AnyReader
+    from wheelclimb_sim.bag_files import check_bag_path
     from wheelclimb_sim.typestore import wheelclimb_typestore
 
     stamps, accel = [], []
+    check_bag_path(path)
     try:
         with AnyReader([path], default_typestore=wheelclimb_typestore()) as reader:
             connections = [c for c in reader.connections if c.topic == topic]

@@ -94,10 +94,12 @@ def read_bag_samples(
     """The bag's WheelRailForces as ForceSamples, as criteria_node forms them from the same
     messages in the same order; and the climbing side of the last one."""
     from rosbags.highlevel import AnyReader
+    from wheelclimb_sim.bag_files import check_bag_path
     from wheelclimb_sim.typestore import wheelclimb_typestore
 
     samples: list[scoring.ForceSample] = []
     speed, yaw, side = (speed_mps or 0.0), 0.0, climbing or "right"
+    check_bag_path(path)
     try:
         with AnyReader([path], default_typestore=wheelclimb_typestore()) as reader:
             forces = [c for c in reader.connections if c.topic == topic]
