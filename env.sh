@@ -10,6 +10,9 @@ export AMENT_PREFIX_PATH="$VIRTUAL_ENV${AMENT_PREFIX_PATH:+:$AMENT_PREFIX_PATH}"
 export CMAKE_PREFIX_PATH="$VIRTUAL_ENV${CMAKE_PREFIX_PATH:+:$CMAKE_PREFIX_PATH}"
 # shellcheck disable=SC1091
 . "$_wheelclimb_root/install/setup.bash"
+# numba's compiled-kernel caches outside the source tree (it would write them beside the modules,
+# into src/ when tests import from there): documented commands leave the tree as it was.
+export NUMBA_CACHE_DIR="${NUMBA_CACHE_DIR:-${XDG_CACHE_HOME:-$HOME/.cache}/wheelclimb/numba}"
 # No DDS traffic may leave this machine unless the user chose otherwise.
 export ROS_AUTOMATIC_DISCOVERY_RANGE="${ROS_AUTOMATIC_DISCOVERY_RANGE:-LOCALHOST}"
 # The command-line tools, as `wheelclimb-sim`, `wheelclimb-diag`, `wheelclimb-campaign` and

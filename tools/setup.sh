@@ -38,10 +38,18 @@ if ! sha256sum --quiet -c "$lock_stamp" >/dev/null 2>&1; then
     sha256sum requirements.lock tools/fix_wheel_cmake_paths.py > "$lock_stamp"
 fi
 
-# colcon build when any package source changed since the last successful build.
+# colcon build when a package source changed since the last successful build: a file newer than
+# the stamp, or a file added or removed (the stamp holds the list's checksum). Caches are not
+# sources: Python's __pycache__ and numba's files (env.sh sends numba's outside the tree), and
+# the directories' own times (a new __pycache__ touches its parent).
+sources() {
+    find src -type f -not -path '*/__pycache__/*' -not -name '*.py[co]' -not -name '*.nb[ic]' "$@"
+}
 build_stamp="$root/install/.wheelclimb_build_stamp"
-if [ ! -f "$build_stamp" ] || [ -n "$(find src -newer "$build_stamp" -not -path '*/__pycache__*' \
-        -not -name '*.pyc' -print -quit)" ] || [ "$lock_stamp" -nt "$build_stamp" ]; then
+source_list=$(sources | LC_ALL=C sort | sha256sum | cut -d' ' -f1)
+if [ ! -f "$build_stamp" ] || [ "$(cat "$build_stamp")" != "$source_list" ] \
+        || [ -n "$(sources -newer "$build_stamp" -print -quit)" ] \
+        || [ "$lock_stamp" -nt "$build_stamp" ]; then
     echo "setup: colcon build"
     (
         export PATH="$venv/bin:$PATH" VIRTUAL_ENV="$venv"
@@ -52,6 +60,6 @@ if [ ! -f "$build_stamp" ] || [ -n "$(find src -newer "$build_stamp" -not -path 
             --cmake-args -DPython3_EXECUTABLE="$venv/bin/python" -DBUILD_TESTING=OFF \
             > log/colcon-build.txt 2>&1 || { cat log/colcon-build.txt >&2; exit 1; }
     )
-    touch "$build_stamp"
+    echo "$source_list" > "$build_stamp"
 fi
 echo "setup: ready (. ./env.sh for a shell)"
