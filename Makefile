@@ -2,7 +2,7 @@
 SHELL := /bin/bash
 export ROS_AUTOMATIC_DISCOVERY_RANGE ?= LOCALHOST
 
-.PHONY: setup demo test lint bags clean
+.PHONY: setup demo test lint bags docs clean
 
 setup:
 	@bash tools/setup.sh
@@ -18,6 +18,10 @@ test: setup
 # Re-record the example runs in bags/ with the current model.
 bags: setup
 	@bash -c '. ./env.sh && bash tools/record_bags.sh'
+
+# Regenerate every generated figure of the docs (study page, campaign table, README's speed).
+docs: setup
+	@bash -c '. ./env.sh && python tools/regenerate_docs.py'
 
 lint: setup
 	@bash -c '. ./env.sh && ruff check . && ruff format --check .'
