@@ -78,7 +78,16 @@ def test_the_imported_bag_alarms_as_the_csv_does(tmp_path):
 @pytest.mark.parametrize(
     ("text", "columns", "match"),
     [
-        ("t_s,x\n0,1\n", LoggerColumns(), "missing column"),
+        (
+            "t_s,x\n0,1\n",
+            LoggerColumns(),
+            r"missing column\(s\) lateral_accel_mps2.*--accel-column",
+        ),
+        (
+            "t_ms,ay\n0,1\n",
+            LoggerColumns(accel="ay"),
+            r"column\(s\) t_s; .*with --time-column NAME$",
+        ),
         ("t_s,lateral_accel_mps2\n0,1\n0.1,nan\n", LoggerColumns(), "not a finite number"),
         ("t_s,lateral_accel_mps2\n0,1\n0,2\n", LoggerColumns(), "does not increase"),
         ("t_s,lateral_accel_mps2\n", LoggerColumns(), "no data rows"),

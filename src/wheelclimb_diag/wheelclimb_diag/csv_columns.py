@@ -6,18 +6,22 @@ import csv
 import io
 import math
 import warnings
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from pathlib import Path
 
 import numpy as np
 
 
 def read_columns(
-    path: Path, required: Sequence[str], optional: Sequence[str] = ()
+    path: Path,
+    required: Sequence[str],
+    optional: Sequence[str] = (),
+    options: Mapping[str, str] | None = None,
 ) -> dict[str, np.ndarray]:
     """The ``required`` columns and those of ``optional`` present, as float arrays.
 
-    ValueError naming the file and what is wrong: a missing required column, no data rows, an
+    ValueError naming the file and what is wrong: a missing required column (and the option of
+    ``options``, column name -> command-line option, that names another), no data rows, an
     empty or non-numeric cell. NaN/Inf cells are kept (the consumers reject them and say so). A
     last row without its newline is a warning: with fewer cells than the header (a writer that
     died mid-row) it is left out; with all its cells (as many tools write) it is kept, though its
@@ -36,7 +40,9 @@ def read_columns(
     header = reader.fieldnames or []
     missing = [name for name in required if name not in header]
     if missing:
-        raise ValueError(f"{path}: missing column(s) {', '.join(missing)}; has {header}")
+        hints = [f"{options[name]} NAME" for name in missing if name in (options or {})]
+        hint = f"; name the file's with {', '.join(hints)}" if hints else ""
+        raise ValueError(f"{path}: missing column(s) {', '.join(missing)}; has {header}{hint}")
     rows = list(reader)
     if not rows:
         raise ValueError(f"{path}: no data rows")

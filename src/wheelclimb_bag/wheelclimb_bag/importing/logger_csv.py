@@ -38,6 +38,7 @@ ANGLE_UNITS = {"rad": 1.0, "deg": math.pi / 180.0}
 FORCE_UNITS = {"N": 1.0, "kN": 1e3, "lbf": 4.4482216152605}  # lbf: NIST SP 811
 WHEEL_CODES = {"left": 1, "right": 2}  # WheelRailForces.WHEEL_*
 FORCE_KEYS = ("left_lateral", "left_vertical", "right_lateral", "right_vertical")
+COLUMN_KEYS = ("time", "accel", "yaw", "yaw_rate", *FORCE_KEYS)  # each --KEY-column of the CLI
 
 
 @dataclass(frozen=True)
@@ -85,7 +86,8 @@ def read_logger_csv(path: Path, columns: LoggerColumns) -> dict[str, np.ndarray]
     required = [columns.time, columns.accel]
     optional = [c for c in (columns.yaw, columns.yaw_rate) if c]
     required += [getattr(columns, k) for k in FORCE_KEYS if getattr(columns, k)]
-    raw = read_columns(path, required, optional)
+    options = {getattr(columns, k): f"--{k.replace('_', '-')}-column" for k in COLUMN_KEYS}
+    raw = read_columns(path, required, optional, options)
     for name, values in raw.items():
         if not np.all(np.isfinite(values)):
             row = int(np.flatnonzero(~np.isfinite(values))[0]) + 2

@@ -80,7 +80,8 @@ def register(subparsers) -> None:
 
 def read_csv(path: Path, time_column: str, accel_column: str) -> tuple[np.ndarray, np.ndarray]:
     """Stamps [s] and lateral accelerations [m/s^2] of a CSV; ValueError naming what is wrong."""
-    columns = read_columns(path, (time_column, accel_column))
+    options = {time_column: "--time-column", accel_column: "--accel-column"}
+    columns = read_columns(path, (time_column, accel_column), options=options)
     return columns[time_column], columns[accel_column]
 
 
