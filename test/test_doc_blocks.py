@@ -14,7 +14,7 @@ from pathlib import Path
 
 import pytest
 from doc_blocks import Block, doc_pages, parse_marker, script, sh_blocks
-from regenerate_docs import compare_pages
+from regenerate_docs import campaigns_text, compare_pages, speed_text
 
 ROOT = Path(__file__).resolve().parents[1]
 BLOCK_TIMEOUT_S = 300.0
@@ -97,3 +97,27 @@ def test_the_block_runs_as_written(block, tmp_path, ros_env):
         timeout=BLOCK_TIMEOUT_S,
     )
     assert result.returncode == 0, f"{block.name}:\n{text}\n{result.stdout[-3000:]}{result.stderr}"
+
+
+def test_the_generated_speed_line_reads_the_benchmark_s_own_columns():
+    # A real output of bench_simulate.py 50 (24 Dec 2026, load average ~7).
+    output = (ROOT / "test/data/bench_simulate_output.txt").read_text()
+    line = speed_text(output, (6.6, 7.7))
+    assert "0.96 times the rigid one's real-time factor on the rig" in line  # 25.8 / 27.0
+    assert "0.38 times at full scale" in line  # 13.0 / 34.6
+    assert "8443 against 3151 on the rig, 10657 against 3937 at full scale" in line
+    assert "3.9x as fast as scipy's solve_ivp" in line and "(rigid: 5.4x)" in line
+    assert "ensemble (simulate_ensemble) 1.3x" in line  # 9.2 / 7.0 run-s per wall s
+    assert "load average 6.6 to 7.7" in line
+
+
+def test_the_generated_campaign_table_is_the_command_s_own():
+    output = (
+        "simulator: wheelclimb_sim at 4d5b029 2026-12-24 a long subject\n"
+        "6 campaigns, speeds 2 3 m/s, 67 s; reports in /tmp/x\n\n| campaign | stopped |\n"
+        "|---|---|\n| yaw +0 deg | - |\n\ncampaigns that reached a complete derailment: 0 of 6\n"
+    )
+    text = campaigns_text(output)
+    assert "on wheelclimb_sim at 4d5b029 2026-12-24:" in text
+    assert "| yaw +0 deg | - |" in text and text.endswith("0 of 6")
+    assert "subject" not in text and "67 s" not in text

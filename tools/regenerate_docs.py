@@ -17,10 +17,12 @@ study page with the committed one and exits 1 naming the first difference.
 from __future__ import annotations
 
 import argparse
+import os
 import re
 import shutil
 import subprocess
 import sys
+import textwrap
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -90,35 +92,69 @@ def replace_generated(page: Path, name: str, text: str) -> None:
     page.write_text(f"{head}{start}\n{text.strip()}\n{end}{tail}")
 
 
+def campaigns_text(output: str) -> str:
+    """The generated part of campaign.md from ``campaigns.py``'s output: its table, its count
+    of complete derailments and the simulator's commit."""
+    lines = output.splitlines()
+    model = next(line for line in lines if line.startswith("simulator:"))
+    model = " ".join(model.split()[1:5])  # "wheelclimb_sim at <commit> <date>": not its subject
+    table = [line for line in lines if line.startswith("|")]
+    summary = [line for line in lines if line.startswith("campaigns that")]
+    command = "`python src/wheelclimb_campaign/benchmarks/campaigns.py`"
+    return "\n".join([f"Printed by {command} (`make docs`) on {model}:", "", *table, "", *summary])
+
+
 def regenerate_campaigns() -> None:
     output = run([sys.executable, "src/wheelclimb_campaign/benchmarks/campaigns.py"])
-    table = [line for line in output.splitlines() if line.startswith(("|", "simulator:"))]
-    summary = [line for line in output.splitlines() if line.startswith("campaigns that")]
-    command = "`python src/wheelclimb_campaign/benchmarks/campaigns.py` (`make docs`)"
-    text = "\n".join([f"Made by {command}; {table[0]}", "", *table[1:], "", *summary])
-    replace_generated(CAMPAIGN_PAGE, "campaigns", text)
+    replace_generated(CAMPAIGN_PAGE, "campaigns", campaigns_text(output))
+
+
+def speed_text(output: str, load: tuple[float, float]) -> str:
+    """README's speed line from ``bench_simulate.py``'s output: ratios of figures measured in
+    the same run (elastic against rigid, against solve_ivp, ensemble against sequential) and the
+    right-hand-side evaluations (deterministic), with the load average before and after."""
+    factor, evaluations, speed_up, rate = {}, {}, [], {}
+    for line in output.splitlines():
+        one = re.match(r"\s+(full|rig) .*, (elastic|rigid)\s+\S+\s+(\S+)\s+\S+\s+(\d+)", line)
+        if one:
+            factor[one.group(1), one.group(2)] = float(one.group(3))
+            evaluations[one.group(1), one.group(2)] = int(one.group(4))
+        speed_up += [float(x) for x in re.findall(r"speed-up ([\d.]+)x", line)]
+        ensemble = re.match(
+            r"\s+(elastic|rigid) (simulate_ensemble|sequential)( simulate)?\s+\S+\s+(\S+)", line
+        )
+        if ensemble:
+            rate[ensemble.group(1), ensemble.group(2)] = float(ensemble.group(4))
+
+    def ratio(scale: str) -> str:
+        return f"{factor[scale, 'elastic'] / factor[scale, 'rigid']:.2f}"
+
+    def gain(model: str) -> str:
+        return f"{rate[model, 'simulate_ensemble'] / rate[model, 'sequential']:.1f}x"
+
+    return (
+        f"- Speed: one warm elastic run goes at {ratio('rig')} times the rigid one's real-time"
+        f" factor on the rig and {ratio('full')} times at full scale (right-hand-side"
+        f" evaluations per simulated second, which do not depend on the machine:"
+        f" {evaluations['rig', 'elastic']} against {evaluations['rig', 'rigid']} on the rig,"
+        f" {evaluations['full', 'elastic']} against {evaluations['full', 'rigid']} at full"
+        f" scale); at full scale it is {speed_up[0]:.1f}x as fast as scipy's solve_ivp (RK45) on"
+        f" the same right-hand side (rigid: {speed_up[1]:.1f}x), and an ensemble"
+        f" (simulate_ensemble) {gain('elastic')} as fast as the same runs one by one (rigid:"
+        f" {gain('rigid')}). All from one run of"
+        " `python src/wheelclimb_sim/benchmarks/bench_simulate.py 50` (`make docs`) at load"
+        f" average {load[0]:.1f} to {load[1]:.1f} on the shared 2-core machine; the absolute"
+        " real-time factors it prints move with that load (validation.md, Speed)."
+    )
 
 
 def regenerate_speed() -> None:
+    before = os.getloadavg()[0]
     output = run([sys.executable, "src/wheelclimb_sim/benchmarks/bench_simulate.py", "50"])
-    factor, speed_up = {}, []
-    for line in output.splitlines():
-        found = re.match(r"\s+(full|rig) .*, (elastic|rigid)\s+\S+\s+(\S+)", line)
-        if found:
-            factor[found.group(1), found.group(2)] = float(found.group(3))
-        speed_up += [float(x) for x in re.findall(r"speed-up ([\d.]+)x", line)]
-    full = factor["full", "elastic"] / factor["full", "rigid"]
-    rig = factor["rig", "elastic"] / factor["rig", "rigid"]
-    text = (
-        f"- Speed: one warm elastic run goes at {rig:.2f} times the rigid one's real-time factor"
-        f" on the rig and {full:.2f} times at full scale, and {speed_up[0]:.1f}x as fast as"
-        " scipy's solve_ivp (RK45) on the same right-hand side at full scale (rigid:"
-        f" {speed_up[1]:.1f}x), all from one run of"
-        " `python src/wheelclimb_sim/benchmarks/bench_simulate.py 50` (`make docs`); the"
-        " absolute real-time factors it prints beside them move with the shared machine's load"
-        " (validation.md, Speed)."
-    )
-    replace_generated(README, "speed", text)
+    (ROOT / "log").mkdir(exist_ok=True)
+    (ROOT / "log/bench_simulate.txt").write_text(output)
+    text = speed_text(output, (before, os.getloadavg()[0]))
+    replace_generated(README, "speed", textwrap.fill(text, 100, subsequent_indent="  "))
 
 
 PARTS = {"study": regenerate_study, "campaigns": regenerate_campaigns, "speed": regenerate_speed}
