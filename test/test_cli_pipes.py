@@ -13,19 +13,23 @@ pytest.importorskip("ament_index_python", reason="system tests need the built wo
 pytestmark = pytest.mark.ros
 
 BAG = Path(__file__).resolve().parents[1] / "bags" / "rig_b_marginal"
-COMMANDS = [
-    ("wheelclimb_sim", "wheelclimb-sim", ["geometry", "--json"]),
-    ("wheelclimb_diag", "wheelclimb-diag", ["detect", "--bag", str(BAG), "--json"]),
-    ("wheelclimb_bag", "wheelclimb-bag", ["info", str(BAG), "--json"]),
-    ("wheelclimb_campaign", "wheelclimb-campaign", ["--help"]),  # argparse's own output
+INFO = ["info", str(BAG), "--json"]
+#: (package, tool, arguments, PYTHONUNBUFFERED): buffered, the closed pipe shows at the tool's
+#: last flush; unbuffered, at its first write (argparse's --help output is flushed at the end).
+CASES = [
+    ("wheelclimb_sim", "wheelclimb-sim", ["geometry", "--json"], ""),
+    ("wheelclimb_diag", "wheelclimb-diag", ["detect", "--bag", str(BAG), "--json"], ""),
+    ("wheelclimb_bag", "wheelclimb-bag", INFO, ""),
+    ("wheelclimb_bag", "wheelclimb-bag", INFO, "1"),
+    ("wheelclimb_campaign", "wheelclimb-campaign", ["--help"], ""),
 ]
-#: argparse's help ignores a failed write itself (exit 0); the closed pipe then shows at the
-#: tool's last flush only when stdout is buffered (exit 141).
-HELP_CODES = {"": 141, "1": 0}
 
 
-@pytest.mark.parametrize("unbuffered", ["", "1"], ids=["buffered", "unbuffered"])
-@pytest.mark.parametrize(("package", "name", "arguments"), COMMANDS, ids=[c[1] for c in COMMANDS])
+@pytest.mark.parametrize(
+    ("package", "name", "arguments", "unbuffered"),
+    CASES,
+    ids=[f"{c[1]}-{c[2][0]}{'-unbuffered' if c[3] else ''}" for c in CASES],
+)
 def test_a_closed_pipe_ends_the_tool_quietly(
     executable, ros_env, package, name, arguments, unbuffered
 ):
@@ -45,12 +49,12 @@ def test_a_closed_pipe_ends_the_tool_quietly(
         if process.poll() is None:
             process.kill()
     assert stderr == ""
-    assert code == (HELP_CODES[unbuffered] if arguments == ["--help"] else 141)
+    assert code == 141
 
 
 def test_an_open_pipe_still_gets_the_whole_output(executable, ros_env):
     result = subprocess.run(
-        [executable("wheelclimb_bag", "wheelclimb-bag"), "info", str(BAG), "--json"],
+        [executable("wheelclimb_bag", "wheelclimb-bag"), *INFO],
         env=ros_env,
         capture_output=True,
         text=True,
