@@ -88,6 +88,11 @@ def test_the_imported_bag_alarms_as_the_csv_does(tmp_path):
             LoggerColumns(accel="ay"),
             r"column\(s\) t_s; .*with --time-column NAME$",
         ),
+        (
+            "t_s,ay\n0,1\n",
+            LoggerColumns(accel="ay", yaw="yaw"),  # named but absent: not a zero yaw
+            r"column\(s\) yaw; .*--yaw-column NAME$",
+        ),
         ("t_s,lateral_accel_mps2\n0,1\n0.1,nan\n", LoggerColumns(), "not a finite number"),
         ("t_s,lateral_accel_mps2\n0,1\n0,2\n", LoggerColumns(), "does not increase"),
         ("t_s,lateral_accel_mps2\n", LoggerColumns(), "no data rows"),

@@ -83,11 +83,10 @@ def read_logger_csv(path: Path, columns: LoggerColumns) -> dict[str, np.ndarray]
     """The CSV's rows in SI: ``t_s``, ``lateral_accel_mps2``, ``yaw_rad``, ``yaw_rate_radps``
     and, with forces, ``<side>_lateral_n`` / ``<side>_vertical_n``. ValueError naming the file
     and what is wrong (missing column, non-finite cell, time not increasing)."""
-    required = [columns.time, columns.accel]
-    optional = [c for c in (columns.yaw, columns.yaw_rate) if c]
-    required += [getattr(columns, k) for k in FORCE_KEYS if getattr(columns, k)]
+    # Every column named is required: a yaw column the file lacks is an error, not zero yaw.
+    required = [getattr(columns, k) for k in COLUMN_KEYS if getattr(columns, k)]
     options = {getattr(columns, k): f"--{k.replace('_', '-')}-column" for k in COLUMN_KEYS}
-    raw = read_columns(path, required, optional, options)
+    raw = read_columns(path, required, options=options)
     for name, values in raw.items():
         if not np.all(np.isfinite(values)):
             row = int(np.flatnonzero(~np.isfinite(values))[0]) + 2
