@@ -134,3 +134,20 @@ def test_a_foxglove_client_sees_every_channel_and_the_alarms_rclpy_saw(nodes, tm
     course = [json.loads(d) for _, _, d in seen.of("/wheelclimb/view/campaign")]
     assert [(c["event"], c["run"], c.get("decision")) for c in course] == [
         ("start_run", 1, None), ("run_done", 1, "CONTINUE")]  # fmt: skip
+
+
+def test_a_port_in_use_is_a_one_line_error(executable, ros_env):
+    import socket
+    import subprocess
+
+    with socket.socket() as taken:
+        taken.bind(("127.0.0.1", 0))
+        taken.listen()
+        port = taken.getsockname()[1]
+        result = subprocess.run(
+            [executable("wheelclimb_view", "live_view"), "--ros-args", "-p", f"port:={port}"],
+            env=ros_env, capture_output=True, text=True, timeout=60,
+        )  # fmt: skip
+    assert result.returncode == 2, result.stderr
+    assert f"live_view: error: cannot serve on ws://127.0.0.1:{port}" in result.stderr
+    assert "Traceback" not in result.stderr, result.stderr

@@ -18,7 +18,10 @@ Parameters: ``host`` (default 127.0.0.1: only this machine's Foxglove can connec
 
 from __future__ import annotations
 
+import sys
+
 import foxglove
+import rclpy
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.serialization import deserialize_message
@@ -32,6 +35,7 @@ from wheelclimb_view.channels import BRIDGED, CDR, ROS2MSG, Bridged, log_time_ns
 
 DEPTH = 1000  # a view that stalls briefly catches up (2.5 s at 400 Hz)
 DEFAULT_PORT = 8765
+MAX_PORT = 65535
 
 
 def subscription_qos(channel: Bridged) -> QoSProfile:
@@ -61,10 +65,15 @@ class LiveViewNode(Node):
             min_peak_mps=self.declare_parameter("min_peak_mps", counter.min_peak_mps).value,
         )
         period_s = self.declare_parameter("rest_band_period_s", 0.05).value
+        if not 0 <= port <= MAX_PORT:
+            raise ValueError(f"port must be 0 (any free one) to {MAX_PORT}, got {port}")
         self.foxglove_context = foxglove.Context()
-        self.server = foxglove.start_server(
-            name="wheelclimb live view", host=host, port=port, context=self.foxglove_context
-        )
+        try:
+            self.server = foxglove.start_server(
+                name="wheelclimb live view", host=host, port=port, context=self.foxglove_context
+            )
+        except RuntimeError as error:  # foxglove's FoxgloveError: the address or port
+            raise ValueError(f"cannot serve on ws://{host}:{port}: {error}") from None
         self.get_logger().info(f"Foxglove WebSocket server on ws://{host}:{self.server.port}")
         self.channels = {}
         for channel in BRIDGED:
@@ -151,9 +160,15 @@ class LiveViewNode(Node):
 
 
 def main(args=None) -> int:
+    """Serve until Ctrl-C; 2 with a one-line error for a host or port it cannot serve on."""
     from wheelclimb_sim.spin import spin_node
 
-    return spin_node(LiveViewNode, args)
+    try:
+        return spin_node(LiveViewNode, args)
+    except ValueError as error:
+        print(f"live_view: error: {error}", file=sys.stderr)
+        rclpy.try_shutdown()
+        return 2
 
 
 if __name__ == "__main__":
