@@ -65,6 +65,8 @@ class LiveViewNode(Node):
             min_peak_mps=self.declare_parameter("min_peak_mps", counter.min_peak_mps).value,
         )
         period_s = self.declare_parameter("rest_band_period_s", 0.05).value
+        if not period_s > 0.0:
+            raise ValueError(f"rest_band_period_s must be > 0, got {period_s}")
         if not 0 <= port <= MAX_PORT:
             raise ValueError(f"port must be 0 (any free one) to {MAX_PORT}, got {port}")
         self.foxglove_context = foxglove.Context()
