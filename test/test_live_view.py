@@ -82,7 +82,11 @@ def test_a_foxglove_client_sees_every_channel_and_the_alarms_rclpy_saw(nodes, tm
             client.wait()
         assert set(read_seen(out).channels) >= wanted, out.read_text()
         assert spin_until(node, lambda: bool(raw_alarms), 30.0), "no alarm from diagnostics_node"
-        spin_until(node, lambda: False, 1.0)  # the client's subscriptions reach the server
+        # A short unforced wiring run, until an alarm of it reaches the client: live_view's own
+        # alarm subscription is then matched with the diagnostics node's publisher.
+        wiring = rig.call_async(StartRun.Request(forward_speed_mps=3.0, duration_s=0.2))
+        assert spin_until(node, wiring.done, 60.0) and wiring.result().success
+        assert spin_until(node, lambda: read_seen(out).of("/wheelclimb/alarm"), 30.0)
         run = StartRun.Request(
             force_amplitude_n=60.0, force_hold_s=0.1, forward_speed_mps=5.0, duration_s=1.0
         )

@@ -4,7 +4,8 @@ diagnostics node (no ``--delay``) waits for it and delivers the whole bag, every
 Before the player waited, about half such tries delivered nothing: a one-second bag was over
 before DDS had matched the player's publishers with the node's subscriptions. Five tries, each
 its own consumer pair (test/consumer_pair.py: a diagnostics_node and a criteria_node) and its own
-topic names, started at the same moment as its player, the shipped bags in turn.
+topic names, the shipped bags in turn; each player is started (a new process, not yet
+discovered) once this test's listener hears the pairs' alarms.
 """
 
 from __future__ import annotations
@@ -56,6 +57,11 @@ def test_a_bag_played_into_fresh_nodes_gives_the_offline_alarms_every_try(ros_en
             ros_args = ["--ros-args", "-p", "stale_timeout_s:=30.0"]
             ros_args += [a for r in remaps(run) for a in ("-r", r)]
             consumers.append(start([sys.executable, pair, *ros_args], ros_env))
+        # This listener must hear every alarm: its subscription is matched (the node's latched
+        # first alarm came) before anything is played. The players, new processes, are not.
+        heard = spin_until(listener, lambda: all(alarms), 60.0)
+        assert heard, [len(a) for a in alarms]
+        for run in range(TRIES):
             players.append(start([bag_tool, "play", bags[run], "--wait-for-subscribers-timeout",
                                   str(WAIT_S), "--remap", *remaps(run)[:3]], ros_env))  # fmt: skip
         outputs = []
