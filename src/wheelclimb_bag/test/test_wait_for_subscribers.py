@@ -18,8 +18,9 @@ def topics(*names: str) -> list[PlayTopic]:
 def test_topics_with_a_known_consumer_wait_and_the_others_do_not():
     rig = topics("/wheelclimb/imu", "/wheelclimb/state", "/wheelclimb/wheel_forces")
     # By the bag's name of the topic, on the name it is published on.
-    assert expected_subscribers(rig, 1) == {"/remapped/imu": 1, "/remapped/wheel_forces": 1}
-    assert expected_subscribers(rig, 2) == {"/remapped/imu": 2, "/remapped/wheel_forces": 2}
+    wanted = expected_subscribers(rig, 1)
+    assert wanted == {"/remapped/imu": 1, "/remapped/state": 0, "/remapped/wheel_forces": 1}
+    assert expected_subscribers(rig, 2)["/remapped/imu"] == 2
     assert expected_subscribers(rig, 0) == {}  # as ros2 bag play
 
 
@@ -29,9 +30,9 @@ def test_a_bag_without_a_known_consumer_waits_on_every_topic():
 
 
 def test_the_lines_name_the_wait_and_the_subscribers_reached_per_topic():
-    expected = {"/a": 1, "/b": 2}
+    expected = {"/a": 1, "/b": 2, "/c": 0}
     before = waiting_line(expected, 5.0)
-    assert before.startswith("bag_player: waiting up to 5 s for subscribers of /a (1), /b (2)")
+    assert before.startswith("bag_player: waiting up to 5 s for subscribers of /a (1), /b (2) ")
     assert "--no-wait-for-subscribers" in before and "\n" not in before
     done = reached_line({"/a": 1, "/b": 2, "/c": 0}, expected, 1.04)
     assert done == "bag_player: after 1.0 s, subscribers /a 1/1, /b 2/2, /c 0 (all there)"

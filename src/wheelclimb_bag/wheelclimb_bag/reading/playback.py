@@ -108,16 +108,18 @@ def play_topics(source: BagSource, options: PlayOptions) -> list[PlayTopic]:
 
 
 def expected_subscribers(topics: Sequence[PlayTopic], count: int) -> dict[str, int]:
-    """Subscribers to wait for per played topic (the name published on): ``count`` on each
+    """Subscribers to wait for on each played topic (the name published on): ``count`` on each
     topic with a known consumer (:data:`KNOWN_CONSUMERS`, by its name in the bag), or on every
-    topic when none has one; ``count`` 0: none."""
-    known = [t for t in topics if t.bag_name in KNOWN_CONSUMERS] or list(topics)
-    return {t.name: count for t in known} if count else {}
+    topic when none has one; 0 on the others. Empty when ``count`` is 0 (no wait)."""
+    if not count:
+        return {}
+    consumed = {t.name for t in topics if t.bag_name in KNOWN_CONSUMERS}
+    return {t.name: count if t.name in consumed or not consumed else 0 for t in topics}
 
 
 def waiting_line(expected: dict[str, int], timeout_s: float) -> str:
     """The line said before waiting for subscribers."""
-    wanted = ", ".join(f"{topic} ({n})" for topic, n in expected.items())
+    wanted = ", ".join(f"{topic} ({n})" for topic, n in expected.items() if n)
     return (
         f"bag_player: waiting up to {timeout_s:g} s for subscribers of {wanted} before playing"
         " (--no-wait-for-subscribers: publish at once)"
@@ -128,7 +130,7 @@ def reached_line(counts: dict[str, int], expected: dict[str, int], waited_s: flo
     """The line said after waiting: subscribers reached per played topic, and whether every
     expected one came."""
     reached = ", ".join(
-        f"{topic} {n}" + (f"/{expected[topic]}" if topic in expected else "")
+        f"{topic} {n}" + (f"/{expected[topic]}" if expected.get(topic) else "")
         for topic, n in counts.items()
     )
     short = [t for t, n in expected.items() if counts.get(t, 0) < n]

@@ -217,7 +217,7 @@ class BagPlayerNode(Node):
         timeout), saying so on stderr before and after."""
         options = self.options
         expected = expected_subscribers(self.player.topics, options.wait_for_subscribers)
-        if not expected:
+        if not expected:  # wait_for_subscribers 0
             return
         print(waiting_line(expected, options.wait_for_subscribers_timeout_s), file=sys.stderr)
         begun = time.monotonic()
