@@ -44,6 +44,13 @@ def start_client(url: str, out: Path, *topics: str) -> subprocess.Popen:
     )
 
 
+def stop_client(client: subprocess.Popen | None) -> None:
+    """End the client (it closes its connection on SIGTERM) and wait for it."""
+    if client is not None:
+        client.terminate()
+        client.wait(timeout=10)
+
+
 @dataclass
 class Seen:
     """What the client printed: channels by topic, and messages (topic, log time [ns], time of

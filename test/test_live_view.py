@@ -13,11 +13,15 @@ import pytest
 
 rclpy = pytest.importorskip("rclpy", reason="system tests need the built workspace (make test)")
 
-from foxglove_support import client_missing, free_port, read_seen, start_client  # noqa: E402
+from foxglove_support import client_missing, free_port, read_seen, start_client, stop_client  # noqa: E402
 from ros_support import spin_until, start, stop  # noqa: E402
 
 pytestmark = [pytest.mark.ros, pytest.mark.slow]
 STATUS = "/wheelclimb/campaign/status"
+#: The channels the client subscribes to (it sees all advertised); the 400 Hz forces and their
+#: derived L/V are left out, so a client starved of CPU on a loaded machine keeps up.
+WATCHED = ("/wheelclimb/alarm", "/wheelclimb/lateral_velocity", "/wheelclimb/view/peaks",
+           STATUS, "/wheelclimb/view/campaign")  # fmt: skip
 STARTUP_S = 120.0  # the rig compiles or loads its model first
 
 
@@ -75,7 +79,7 @@ def test_a_foxglove_client_sees_every_channel_and_the_alarms_rclpy_saw(nodes, tm
         wanted = {c.topic for c in BRIDGED} | set(SCHEMAS)
         deadline = time.monotonic() + 60.0
         while time.monotonic() < deadline:  # the view's server may still be starting
-            client = start_client(nodes, out)
+            client = start_client(nodes, out, *WATCHED)
             if spin_until(node, lambda: set(read_seen(out).channels) >= wanted, 10.0):
                 break
             client.kill()
@@ -98,9 +102,7 @@ def test_a_foxglove_client_sees_every_channel_and_the_alarms_rclpy_saw(nodes, tm
         status.publish(String(data=json.dumps(events[1])))
         spin_until(node, lambda: False, 2.0)  # the last alarms reach both
     finally:
-        if client is not None:
-            client.terminate()
-            client.wait(timeout=10)
+        stop_client(client)
         node.destroy_node()
         rclpy.try_shutdown()
     seen = read_seen(out)

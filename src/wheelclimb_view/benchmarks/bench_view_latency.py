@@ -51,7 +51,7 @@ def main() -> None:
     os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
     os.environ.setdefault("ROS_DOMAIN_ID", str(random.SystemRandom().randint(1, 100)))
     import rclpy
-    from foxglove_support import client_missing, free_port, read_seen, start_client
+    from foxglove_support import client_missing, free_port, read_seen, start_client, stop_client
     from geometry_msgs.msg import Vector3Stamped
     from rclpy.qos import QoSProfile, ReliabilityPolicy
     from ros_support import node_executable, start, stop
@@ -118,9 +118,7 @@ def main() -> None:
         while time.monotonic() < drain:
             rclpy.spin_once(node, timeout_sec=0.01)
     finally:
-        if client is not None:
-            client.terminate()
-            client.wait(timeout=10)
+        stop_client(client)
         node.destroy_node()
         rclpy.try_shutdown()
         for process in processes:

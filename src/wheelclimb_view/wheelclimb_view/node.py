@@ -13,7 +13,8 @@ latest quasisteady limit scored, the campaign's speed, run and decision.
 Parameters: ``host`` (default 127.0.0.1: only this machine's Foxglove can connect), ``port``
 (8765, Foxglove's default; 0: any free port, logged), ``rest_fraction``, ``rest_min_mps``,
 ``min_peak_mps`` (the peak counter's, for the rest band; defaults: PeakCounterSettings),
-``rest_band_period_s`` (how often the rest band is drawn).
+``rest_band_period_s`` (how often the rest band is drawn), ``client_backlog`` (messages queued per
+Foxglove client; a client that falls further behind loses the oldest).
 """
 
 from __future__ import annotations
@@ -36,6 +37,9 @@ from wheelclimb_view.channels import BRIDGED, CDR, ROS2MSG, Bridged, log_time_ns
 DEPTH = 1000  # a view that stalls briefly catches up (2.5 s at 400 Hz)
 DEFAULT_PORT = 8765
 MAX_PORT = 65535
+#: Messages queued per WebSocket client; a client slower than the stream for longer loses the
+#: oldest (the SDK's rule). ~3 s of the bridged and derived streams at the rig's 400 Hz.
+DEFAULT_BACKLOG = 4096
 
 
 def subscription_qos(channel: Bridged) -> QoSProfile:
@@ -65,6 +69,9 @@ class LiveViewNode(Node):
             min_peak_mps=self.declare_parameter("min_peak_mps", counter.min_peak_mps).value,
         )
         period_s = self.declare_parameter("rest_band_period_s", 0.05).value
+        backlog = self.declare_parameter("client_backlog", DEFAULT_BACKLOG).value
+        if backlog < 1:
+            raise ValueError(f"client_backlog must be >= 1, got {backlog}")
         if not period_s > 0.0:
             raise ValueError(f"rest_band_period_s must be > 0, got {period_s}")
         if not 0 <= port <= MAX_PORT:
@@ -72,7 +79,11 @@ class LiveViewNode(Node):
         self.foxglove_context = foxglove.Context()
         try:
             self.server = foxglove.start_server(
-                name="wheelclimb live view", host=host, port=port, context=self.foxglove_context
+                name="wheelclimb live view",
+                host=host,
+                port=port,
+                context=self.foxglove_context,
+                message_backlog_size=backlog,
             )
         except RuntimeError as error:  # foxglove's FoxgloveError: the address or port
             raise ValueError(f"cannot serve on ws://{host}:{port}: {error}") from None
