@@ -13,11 +13,15 @@ import pytest
 
 rclpy = pytest.importorskip("rclpy", reason="system tests need the built workspace (make test)")
 
-from foxglove_support import client_missing, free_port, read_seen, start_client  # noqa: E402
+from foxglove_support import client_missing, free_port, read_seen, start_client, stop_client  # noqa: E402
 from ros_support import spin_until, start, stop  # noqa: E402
 
 pytestmark = [pytest.mark.ros, pytest.mark.slow]
 STATUS = "/wheelclimb/campaign/status"
+#: The channels the client subscribes to (it sees all advertised); the 400 Hz forces and their
+#: derived L/V are left out, so a client starved of CPU on a loaded machine keeps up.
+WATCHED = ("/wheelclimb/alarm", "/wheelclimb/lateral_velocity", "/wheelclimb/view/peaks",
+           STATUS, "/wheelclimb/view/campaign")  # fmt: skip
 STARTUP_S = 120.0  # the rig compiles or loads its model first
 
 
@@ -75,14 +79,18 @@ def test_a_foxglove_client_sees_every_channel_and_the_alarms_rclpy_saw(nodes, tm
         wanted = {c.topic for c in BRIDGED} | set(SCHEMAS)
         deadline = time.monotonic() + 60.0
         while time.monotonic() < deadline:  # the view's server may still be starting
-            client = start_client(nodes, out)
+            client = start_client(nodes, out, *WATCHED)
             if spin_until(node, lambda: set(read_seen(out).channels) >= wanted, 10.0):
                 break
             client.kill()
             client.wait()
         assert set(read_seen(out).channels) >= wanted, out.read_text()
         assert spin_until(node, lambda: bool(raw_alarms), 30.0), "no alarm from diagnostics_node"
-        spin_until(node, lambda: False, 1.0)  # the client's subscriptions reach the server
+        # A short unforced wiring run, until an alarm of it reaches the client: live_view's own
+        # alarm subscription is then matched with the diagnostics node's publisher.
+        wiring = rig.call_async(StartRun.Request(forward_speed_mps=3.0, duration_s=0.2))
+        assert spin_until(node, wiring.done, 60.0) and wiring.result().success
+        assert spin_until(node, lambda: read_seen(out).of("/wheelclimb/alarm"), 30.0)
         run = StartRun.Request(
             force_amplitude_n=60.0, force_hold_s=0.1, forward_speed_mps=5.0, duration_s=1.0
         )
@@ -94,9 +102,7 @@ def test_a_foxglove_client_sees_every_channel_and_the_alarms_rclpy_saw(nodes, tm
         status.publish(String(data=json.dumps(events[1])))
         spin_until(node, lambda: False, 2.0)  # the last alarms reach both
     finally:
-        if client is not None:
-            client.terminate()
-            client.wait(timeout=10)
+        stop_client(client)
         node.destroy_node()
         rclpy.try_shutdown()
     seen = read_seen(out)
@@ -134,3 +140,20 @@ def test_a_foxglove_client_sees_every_channel_and_the_alarms_rclpy_saw(nodes, tm
     course = [json.loads(d) for _, _, d in seen.of("/wheelclimb/view/campaign")]
     assert [(c["event"], c["run"], c.get("decision")) for c in course] == [
         ("start_run", 1, None), ("run_done", 1, "CONTINUE")]  # fmt: skip
+
+
+def test_a_port_in_use_is_a_one_line_error(executable, ros_env):
+    import socket
+    import subprocess
+
+    with socket.socket() as taken:
+        taken.bind(("127.0.0.1", 0))
+        taken.listen()
+        port = taken.getsockname()[1]
+        result = subprocess.run(
+            [executable("wheelclimb_view", "live_view"), "--ros-args", "-p", f"port:={port}"],
+            env=ros_env, capture_output=True, text=True, timeout=60,
+        )  # fmt: skip
+    assert result.returncode == 2, result.stderr
+    assert f"live_view: error: cannot serve on ws://127.0.0.1:{port}" in result.stderr
+    assert "Traceback" not in result.stderr, result.stderr
