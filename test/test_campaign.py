@@ -26,6 +26,10 @@ SPEEDS = ("2", "3", "4")  # 2 mm over 1 m at yaw 0: no flange contact (the model
 #: The watch's heartbeat timeout (watch.WatchSettings): the diagnostics node's status is due
 #: every 1 s, so a dead node is noticed 1.5 s after its last status at the latest.
 HEARTBEAT_TIMEOUT_S = 1.5
+#: The campaign starts with the nodes: the rig's first start (its model compiled, tables built)
+#: may take a minute on a loaded machine, longer than a user's campaign waits (5 s).
+START_WAIT_S = 120.0
+SAMPLE_TIMEOUT_S = 1.0  # liveness.LivenessSettings: the rig's samples silent that long in a run
 
 
 class Observer:
@@ -110,7 +114,7 @@ def rig(ros_env, executable, tmp_path, rig_node):
     campaign = subprocess.Popen(
         [str(executable("wheelclimb_campaign", "wheelclimb-campaign")), "run",
          "--speeds-mps", *SPEEDS, "--misalignment-mm", "2", "--misalignment-length-m", "1.0",
-         "--duration-s", "2",
+         "--duration-s", "2", "--wait-s", str(START_WAIT_S),
          "--out", str(out), "--json", "--label", "failsafe"],
         env=ros_env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
     )  # fmt: skip
@@ -193,10 +197,11 @@ def test_its_input_stopped_mid_run(rig):
         ),
         10.0,
     )
-    stale_s = next(t for t, s in observer.alarms if t > killed_s and s == DerailmentAlarm.STALE)
     result = finish(observer, campaign)
-    check_stopped(observer, result, stale_s, 1.0)
-    assert "STALE" in result["reason"]
+    # Either the alarm's STALE (0.5 s after the last sample) without the result within 0.5 s,
+    # or the rig's samples silent for 1 s (liveness.LivenessSettings): both 1 s after the kill.
+    check_stopped(observer, result, killed_s, SAMPLE_TIMEOUT_S + 0.5)
+    assert "STALE" in result["reason"] or "samples stopped" in result["reason"]
 
 
 def test_operator_mode_steps_on_a_train_without_a_rig(ros_env, executable, tmp_path):
@@ -213,7 +218,7 @@ def test_operator_mode_steps_on_a_train_without_a_rig(ros_env, executable, tmp_p
     campaign = subprocess.Popen(
         [str(executable("wheelclimb_campaign", "wheelclimb-campaign")), "run", "--operator",
          "--speeds-mps", "2", "3", "4", "--out", str(tmp_path / "report"), "--json",
-         "--no-record"],
+         "--no-record", "--wait-s", str(START_WAIT_S)],
         env=ros_env, stdin=subprocess.DEVNULL, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
         text=True,
     )  # fmt: skip

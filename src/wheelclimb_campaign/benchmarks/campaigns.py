@@ -36,6 +36,7 @@ GRID = (
     (1.0, 3.0, 0.5),
 )
 UNSAFE = {"marginal", "complete"}
+START_WAIT_S = 120.0  # the nodes start with the script: the rig's first start may take a minute
 
 
 def executable(package: str, name: str) -> str:
@@ -109,6 +110,7 @@ def main() -> int:
                 track_misalignment_m=-1e-3 * amplitude_mm,
                 track_misalignment_length_m=length_m,
                 label=f"yaw{yaw_deg:+g}_{amplitude_mm:g}mm_{length_m:g}m",
+                wait_s=START_WAIT_S,
             )
             node = CampaignNode()
             try:

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import pytest
+from wheelclimb_campaign.liveness import Liveness
 from wheelclimb_campaign.rules import DERAILING, FAIL_SAFE
 from wheelclimb_campaign.watch import (
     CRITERIA_STATUS,
@@ -18,15 +19,18 @@ from wheelclimb_diag.peak_counter import AlarmState as S
 
 
 def running(now_s: float = 0.0) -> LiveWatch:
-    watch = LiveWatch()
+    """A run under way in operator mode (no rig: only the diagnostics node is watched)."""
+    watch = LiveWatch(liveness=Liveness(rig=False))
     watch.status(DIAGNOSTICS_STATUS, STALE, "no Imu sample for 0.6 s", now_s)  # between runs
+    watch.liveness.arm()
     assert watch.start_run(now_s) is None
     return watch
 
 
 def test_no_run_starts_without_a_status_from_the_diagnostics_node() -> None:
-    decision = LiveWatch().start_run(10.0)
-    assert decision.kind == FAIL_SAFE and "absent" in decision.reason
+    decision = LiveWatch(liveness=Liveness(rig=False)).start_run(10.0)
+    assert decision.kind == FAIL_SAFE and "no status from diagnostics_node" in decision.reason
+    assert "cannot be seen" in decision.reason
 
 
 def test_an_error_anywhere_stops_at_once_and_forbids_the_next_run() -> None:
@@ -49,7 +53,7 @@ def test_stale_before_the_run_is_live_is_the_silence_before_its_first_sample() -
     watch = running()
     assert watch.alarm(S.STALE, 0.1) is None  # warm-up, or the rig still simulating
     assert watch.status(DIAGNOSTICS_STATUS, STALE, "no Imu", 0.5) is None
-    assert watch.check(5.0) is not None  # but the heartbeat is due: 1.5 s
+    assert watch.check(5.0) is not None  # but the heartbeat is due: 1.5 s (liveness)
 
 
 def test_stale_after_live_stops_unless_the_result_follows_within_the_grace() -> None:
@@ -66,6 +70,7 @@ def test_stale_after_live_stops_unless_the_result_follows_within_the_grace() -> 
     normal_end.alarm(S.NORMAL, 0.5)
     normal_end.alarm(S.STALE, 1.0)
     normal_end.run_ended()  # the rig's result came: the silence is the run's end
+    normal_end.status(DIAGNOSTICS_STATUS, STALE, "no Imu sample", 2.9)  # its heartbeat goes on
     assert normal_end.check(3.0) is None
 
 

@@ -16,7 +16,8 @@ class CampaignSettings:
     climbing rail. ``result_margin_s``: wall time a run's result may take beyond its simulated
     duration before it counts as late; ``settle_s``: wait after a run's result for its last
     alarms and pulse scores (the criteria node scores a pulse still open 0.5 s after the input
-    stops).
+    stops); ``wait_s``: longest wait at the start for the train side (start_run, the nodes'
+    statuses), then the campaign gives up.
     """
 
     speeds_mps: tuple[float, ...]
@@ -30,6 +31,7 @@ class CampaignSettings:
     process: str = "B"
     result_margin_s: float = 60.0
     settle_s: float = 1.0
+    wait_s: float = 5.0
     label: str = ""
 
     def __post_init__(self) -> None:
@@ -48,8 +50,8 @@ class CampaignSettings:
             raise ValueError("force, hold must be >= 0 and the duration > 0")
         if self.process not in ("B", "C"):
             raise ValueError(f"process must be B or C, got {self.process!r}")
-        if self.result_margin_s <= 0.0 or self.settle_s < 0.6:
-            raise ValueError("result_margin_s must be > 0 and settle_s >= 0.6 s")
+        if self.result_margin_s <= 0.0 or self.settle_s < 0.6 or self.wait_s <= 0.0:
+            raise ValueError("result_margin_s and wait_s must be > 0 and settle_s >= 0.6 s")
 
     def start_run_fields(self, speed_mps: float, run_id: str) -> dict:
         """The StartRun request's fields for one run (wheelclimb_msgs/srv/StartRun)."""

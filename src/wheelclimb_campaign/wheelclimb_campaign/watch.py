@@ -8,8 +8,9 @@ It says stop, at once, when:
   run, and the run's result does not follow within ``end_grace_s`` (the samples stop at a run's
   normal end too: the diagnostics node's STALE comes ``stale_timeout_s`` = 0.5 s after the last
   sample, the rig's result just before it);
-- the diagnostics node's /diagnostics, sent every second, is overdue by ``heartbeat_timeout_s``
-  (the node died or hangs): nothing then would tell STALE.
+- the train side is no longer there (:mod:`~wheelclimb_campaign.liveness`: a node's heartbeat
+  overdue, rig_node gone from the graph, the rig's samples stopping mid-run), also between runs:
+  nothing then would tell STALE.
 """
 
 from __future__ import annotations
@@ -18,9 +19,9 @@ from dataclasses import dataclass
 
 from wheelclimb_diag.peak_counter import AlarmState
 
+from wheelclimb_campaign.liveness import DIAGNOSTICS_STATUS, Liveness
 from wheelclimb_campaign.rules import CONTINUE, DERAILING, Decision, fail_safe
 
-DIAGNOSTICS_STATUS = "wheelclimb_diag: lateral velocity alarm"
 CRITERIA_STATUS = "criteria_node: pulse scoring"
 WATCHED_FOR_STALE = (DIAGNOSTICS_STATUS, CRITERIA_STATUS)
 OK, WARN, ERROR, STALE = 0, 1, 2, 3  # diagnostic_msgs/DiagnosticStatus levels
@@ -28,27 +29,26 @@ OK, WARN, ERROR, STALE = 0, 1, 2, 3  # diagnostic_msgs/DiagnosticStatus levels
 
 @dataclass
 class WatchSettings:
-    """``heartbeat_timeout_s``: longest silence of the diagnostics node's status [s] (its
-    period is 1 s); ``end_grace_s``: how long after a STALE the run's result may still come."""
+    """``end_grace_s``: how long after a STALE the run's result may still come [s]."""
 
-    heartbeat_timeout_s: float = 1.5
     end_grace_s: float = 0.5
 
     def __post_init__(self) -> None:
         if not (0.0 < self.end_grace_s < 1.0):
             raise ValueError(f"end_grace_s must be in (0, 1) s, got {self.end_grace_s}")
-        if not self.heartbeat_timeout_s > 0.0:
-            raise ValueError(f"heartbeat_timeout_s must be > 0, got {self.heartbeat_timeout_s}")
 
 
 class LiveWatch:
-    """Feed it what arrives (:meth:`alarm`, :meth:`status`); ask :meth:`check` often."""
+    """Feed it what arrives (:meth:`alarm`, :meth:`status`, and ``liveness``'s graph and
+    samples); ask :meth:`check` often."""
 
-    def __init__(self, settings: WatchSettings | None = None) -> None:
+    def __init__(
+        self, settings: WatchSettings | None = None, liveness: Liveness | None = None
+    ) -> None:
         self.settings = settings or WatchSettings()
+        self.liveness = liveness or Liveness()
         self.failure: Decision | None = None  # sticky: once stopped, always stopped
         self.trigger_s: float | None = None  # when the event that stopped it arrived
-        self.last_heartbeat_s: float | None = None
         self._in_run = False
         self._live: set[str] = set()  # sources live (not STALE) since the run started
         self._stale_since_s: float | None = None
@@ -56,11 +56,9 @@ class LiveWatch:
 
     def start_run(self, now_s: float) -> Decision | None:
         """A run is about to start: the failure that forbids it, if any."""
-        if self.failure is None and (
-            self.last_heartbeat_s is None
-            or now_s - self.last_heartbeat_s > self.settings.heartbeat_timeout_s
-        ):
-            self.fail(fail_safe("no status from diagnostics_node: the alarm is absent"), now_s)
+        missing = self.liveness.lost(now_s) or self.liveness.missing(now_s)
+        if self.failure is None and missing is not None:
+            self.fail(fail_safe(f"{missing}: the run cannot be seen"), now_s)
         if self.failure is not None:
             return self.failure
         self._in_run, self._live, self._stale_since_s = True, set(), None
@@ -69,6 +67,7 @@ class LiveWatch:
     def run_ended(self) -> None:
         """The run's result came: the silence that follows is its normal end."""
         self._in_run, self._stale_since_s = False, None
+        self.liveness.run_ended()
 
     def alarm(self, state: AlarmState, now_s: float) -> Decision | None:
         if not self._in_run:
@@ -80,8 +79,7 @@ class LiveWatch:
         return self.failure
 
     def status(self, name: str, level: int, message: str, now_s: float) -> Decision | None:
-        if name == DIAGNOSTICS_STATUS:
-            self.last_heartbeat_s = now_s
+        self.liveness.heartbeat(name, message, now_s)
         if level == ERROR:
             return self.fail(fail_safe(f"{name} reports ERROR: {message}"), now_s)
         if self._in_run and name in WATCHED_FOR_STALE:
@@ -89,18 +87,17 @@ class LiveWatch:
         return self.failure
 
     def check(self, now_s: float) -> Decision | None:
-        """The failure due by ``now_s`` (STALE without the run's end, a silent node), if any."""
-        if self.failure is not None or not self._in_run:
+        """The failure due by ``now_s`` (the train side lost, STALE without the run's end), if
+        any."""
+        if self.failure is not None:
             return self.failure
-        s = self.settings
-        if self._stale_since_s is not None and now_s - self._stale_since_s > s.end_grace_s:
+        lost = self.liveness.lost(now_s)
+        if lost is not None:
+            return self.fail(fail_safe(lost), now_s)
+        grace = self.settings.end_grace_s
+        if self._in_run and self._stale_since_s is not None and now_s - self._stale_since_s > grace:
             return self.fail(fail_safe(f"{self._stale_what} went STALE during the run"),
                               self._stale_since_s)  # fmt: skip
-        last = self.last_heartbeat_s
-        if last is not None and now_s - last > s.heartbeat_timeout_s:
-            return self.fail(
-                fail_safe(f"diagnostics_node silent for {now_s - last:.2f} s (STALE)"), now_s
-            )
         return None
 
     def _note(self, source: str, stale: bool, now_s: float) -> None:

@@ -25,6 +25,8 @@ from pathlib import Path
 
 
 def register(subparsers) -> None:
+    from wheelclimb_campaign.settings import CampaignSettings
+
     parser = subparsers.add_parser(
         "run",
         help="step the speed from run to run until the alarm says the limit is near",
@@ -58,8 +60,14 @@ def register(subparsers) -> None:
     parser.add_argument(
         "--result-margin-s",
         type=float,
-        default=60.0,
+        default=CampaignSettings.result_margin_s,
         help="wall time a run's result may take beyond its duration [s]",
+    )
+    parser.add_argument(
+        "--wait-s",
+        type=float,
+        default=CampaignSettings.wait_s,
+        help="longest wait at the start for the rig and the diagnostics [s]",
     )
     parser.add_argument("--json", action="store_true", help="print the result as one JSON object")
     parser.set_defaults(func=run)
@@ -78,6 +86,7 @@ def run(args: argparse.Namespace) -> int:
         hold_s=args.hold_s,
         duration_s=args.duration_s,
         result_margin_s=args.result_margin_s,
+        wait_s=args.wait_s,
         label=args.label,
     )
     if args.out.exists() and any(args.out.iterdir()):

@@ -48,6 +48,7 @@ from wheelclimb_campaign.evidence import (
     diagnosed_through,
     stamp_ns,
 )
+from wheelclimb_campaign.liveness import START_RUN_SERVICE, GraphView, Liveness
 from wheelclimb_campaign.progress import ProgressBar
 from wheelclimb_campaign.rules import FAIL_SAFE, fail_safe
 from wheelclimb_campaign.settings import CampaignSettings
@@ -79,7 +80,9 @@ STOP_RUN_WAIT_S = 0.5
 CATCH_UP_S = 3.0
 #: After the lateral velocity of the last sample, its alarm (published just after it) may follow.
 LAST_ALARM_S = 0.2
-DISCOVERY_TIMEOUT_S = 15.0  # longest wait for the diagnostics node's first status
+GRAPH_PERIOD_S = 0.1  # how often the watch looks at the ROS graph
+LATCHED_S = 0.3  # after the train side is there: for the alarm's latched state
+SAMPLE_TOPICS = frozenset({"/wheelclimb/imu", "/wheelclimb/wheel_forces"})  # the rig's samples
 
 
 def qos(depth: int, latched: bool = False, best_effort: bool = False) -> QoSProfile:
@@ -98,8 +101,8 @@ class CampaignNode(Node):
 
     def __init__(self, watch: WatchSettings | None = None, operator: bool = False) -> None:
         super().__init__("campaign")
-        self.watch = LiveWatch(watch)
-        self.operator = operator
+        self.watch = LiveWatch(watch, Liveness(rig=not operator))
+        self._graph_due_s = 0.0
         self.alarms: list[AlarmSeen] = []
         self.pulses: list[PulseSeen] = []
         self.velocity: list[tuple[float, float]] = []
@@ -110,10 +113,12 @@ class CampaignNode(Node):
         self.marks: list[str] = []  # the operator's "start" / "end"
         self.stopped_event: dict | None = None
         for topic, (cls, _) in TOPICS.items():
+            # The rig's samples best effort: over a link that drops, late samples are no use
+            # and a reliable reader would have them resent; the alarm latched (its state).
             profile = qos(1000, latched=topic == "/wheelclimb/alarm",
-                          best_effort=topic == "/wheelclimb/imu")  # fmt: skip
+                          best_effort=topic in SAMPLE_TOPICS)  # fmt: skip
             self.create_subscription(cls, topic, self._receiver(topic, cls), profile, raw=True)
-        self.start_client = self.create_client(StartRun, "/wheelclimb/start_run")
+        self.start_client = self.create_client(StartRun, START_RUN_SERVICE)
         self.stop_client = self.create_client(StopRun, "/wheelclimb/stop_run")
         self.status_pub = self.create_publisher(String, STATUS_TOPIC, qos(100, latched=True))
         self.create_subscription(String, OPERATOR_TOPIC, self._on_operator, qos(10))
@@ -128,7 +133,11 @@ class CampaignNode(Node):
             "/wheelclimb/imu": self._on_imu,
         }.get(topic)
 
+        sample = topic in SAMPLE_TOPICS
+
         def receive(raw: bytes) -> None:
+            if sample:
+                self.watch.liveness.sample(time.monotonic())
             if self.bag is not None:
                 writer, index = self.bag
                 writer.write(index[topic], self.get_clock().now().nanoseconds, raw)
@@ -187,8 +196,40 @@ class CampaignNode(Node):
     def announce(self, event: dict) -> None:
         self.status_pub.publish(String(data=json.dumps(event)))
 
+    @property
+    def operator(self) -> bool:
+        """Operator mode: no rig (its status, service and samples are not expected)."""
+        return not self.watch.liveness.rig
+
+    @operator.setter
+    def operator(self, value: bool) -> None:
+        self.watch.liveness.rig = not value
+
     def check(self) -> None:
-        self._after(self.watch.check(time.monotonic()))
+        now = time.monotonic()
+        if now >= self._graph_due_s:
+            self._graph_due_s = now + GRAPH_PERIOD_S
+            self.watch.liveness.graph(GraphView(
+                self.start_client.service_is_ready(),
+                self.count_publishers("/wheelclimb/imu"),
+                self.count_publishers("/wheelclimb/alarm"),
+            ))  # fmt: skip
+        self._after(self.watch.check(now))
+
+    def wait_for_train(self, wait_s: float) -> None:
+        """Spin until nothing a run needs is missing (a rig busy with a run not this campaign's
+        counts as missing), saying what is awaited; RuntimeError after ``wait_s``."""
+        deadline = time.monotonic() + wait_s
+        said = None
+        while missing := self.watch.liveness.missing(time.monotonic(), busy_counts=True):
+            if time.monotonic() > deadline:
+                raise RuntimeError(f"gave up after {wait_s:g} s: {missing}")
+            if missing != said:
+                said = missing
+                print(f"waiting (at most {wait_s:g} s): {missing}", file=sys.stderr, flush=True)
+            self.spin_for(0.05)
+        self.watch.liveness.arm()
+        self.spin_for(LATCHED_S)
 
     def spin_for(self, seconds: float) -> None:
         end = time.monotonic() + seconds
@@ -227,6 +268,7 @@ def rig_run(node: CampaignNode, settings: CampaignSettings, speed: float, run_id
     """One run through StartRun: its RunEnd, or None when the result is missing or late (the
     watch's failure, if any, is in ``node.watch.failure``)."""
     fields = settings.start_run_fields(speed, run_id)
+    node.watch.liveness.run_started(time.monotonic())
     future = node.start_client.call_async(StartRun.Request(**fields))
     deadline = time.monotonic() + settings.duration_s + settings.result_margin_s
     while not future.done():
@@ -281,14 +323,7 @@ def run_campaign(node: CampaignNode, settings: CampaignSettings, out_dir: Path,
     prefix = settings.label or "campaign"
     if node.operator and sys.stdin.isatty():
         threading.Thread(target=_key_marks, args=(node,), daemon=True).start()
-    if not node.operator and not node.start_client.wait_for_service(timeout_sec=120.0):
-        raise RuntimeError("no /wheelclimb/start_run service: is rig_node running?")
-    # The alarm's current state and a status of every node; a new participant may take some
-    # seconds to be discovered on a busy machine.
-    node.spin_for(1.5)
-    deadline = time.monotonic() + DISCOVERY_TIMEOUT_S
-    while node.watch.last_heartbeat_s is None and time.monotonic() < deadline:
-        node.spin_for(0.1)
+    node.wait_for_train(settings.wait_s)
     while (speed := campaign.next_speed_mps()) is not None:
         index = len(campaign.runs) + 1
         run_id = f"{prefix}-{index:02d}-{speed:g}mps"
@@ -358,10 +393,13 @@ def main(args=None) -> int:
 
     rclpy.init(args=args)
     node = CampaignNode()
+    d = CampaignSettings  # its fields' defaults
     declared = {
-        "params": "scale_rig", "speeds_mps": [2.0, 3.0, 4.0, 5.0, 6.0], "yaw_deg": 0.0,
-        "misalignment_mm": 0.0, "misalignment_length_m": 1.0, "force_n": 0.0, "hold_s": 0.1,
-        "duration_s": 1.0, "out_dir": "campaign_report", "record": True, "operator": False,
+        "params": d.params, "speeds_mps": [2.0, 3.0, 4.0, 5.0, 6.0], "yaw_deg": 0.0,
+        "misalignment_mm": 0.0, "misalignment_length_m": d.track_misalignment_length_m,
+        "force_n": d.force_n, "hold_s": d.hold_s, "duration_s": d.duration_s,
+        "result_margin_s": d.result_margin_s, "wait_s": d.wait_s,
+        "out_dir": "campaign_report", "record": True, "operator": False,
     }  # fmt: skip
     values = {name: node.declare_parameter(name, v).value for name, v in declared.items()}
     node.operator = values["operator"]
@@ -375,6 +413,8 @@ def main(args=None) -> int:
             force_n=values["force_n"],
             hold_s=values["hold_s"],
             duration_s=values["duration_s"],
+            result_margin_s=values["result_margin_s"],
+            wait_s=values["wait_s"],
         )
         out_dir = Path(values["out_dir"])
         progress = ProgressBar(len(settings.speeds_mps))
