@@ -37,15 +37,21 @@ def start(command: list[str | os.PathLike], env: dict[str, str]) -> subprocess.P
 def stop(process: subprocess.Popen, timeout_s: float = 10.0, interrupt: bool = True) -> str:
     """Interrupt a process (as Ctrl-C would; ``interrupt=False``: it was interrupted already, a
     second Ctrl-C would break its shutdown), wait for it, return what it printed."""
-    if interrupt and process.poll() is None:
+    if interrupt:
+        ctrl_c(process, timeout_s)
+    output, _ = process.communicate()
+    return output
+
+
+def ctrl_c(process: subprocess.Popen, timeout_s: float = 10.0) -> None:
+    """Interrupt a running process (SIGINT), kill it if it has not ended after ``timeout_s``."""
+    if process.poll() is None:
         process.send_signal(2)
         try:
             process.wait(timeout=timeout_s)
         except subprocess.TimeoutExpired:
             process.kill()
             process.wait()
-    output, _ = process.communicate()
-    return output
 
 
 def spin_until(node, condition: Callable[[], bool], timeout_s: float) -> bool:

@@ -2,7 +2,7 @@
 
 Times are the watch's monotonic wall time [s]; the bounds are LivenessSettings' defaults:
 heartbeats (sent every 1 s) silent 1.5 s, the rig's samples (400 Hz) silent 1 s within a run,
-the first sample due 3 s after StartRun.
+the first sample due 5 s after StartRun.
 """
 
 from __future__ import annotations
@@ -107,11 +107,11 @@ def test_samples_stopping_in_a_run_are_lost_after_the_sample_timeout() -> None:
 def test_a_run_whose_first_sample_never_comes_is_lost() -> None:
     live = train_side()
     live.run_started(0.0)
-    for t_s in (1.0, 2.0, 3.0):
+    for t_s in (1.0, 2.0, 3.0, 4.0, 5.0):
         live.heartbeat(DIAGNOSTICS_STATUS, "", t_s)
         live.heartbeat(RIG_STATUS, "running c-01", t_s)
-    assert live.lost(3.0) is None
-    assert live.lost(3.01) == "no sample from the rig 3.01 s after StartRun"
+    assert live.lost(5.0) is None
+    assert live.lost(5.01) == "no sample from the rig 5.01 s after StartRun"
 
 
 def test_bounds_must_be_positive() -> None:

@@ -18,6 +18,9 @@ RIG_STATUS = "wheelclimb rig"
 RIG_BUSY_PREFIX = "running "  # the rig's status message during a run: "running <run id>"
 HEARTBEAT_NAMES = {DIAGNOSTICS_STATUS: "diagnostics_node", RIG_STATUS: "rig_node"}
 START_RUN_SERVICE = "/wheelclimb/start_run"
+#: Asked just before each StartRun: an answer proves the link to the rig is up now (a heartbeat
+#: only proves it was up within heartbeat_timeout_s).
+RIG_PING_SERVICE = "/rig_node/get_parameters"
 
 
 @dataclass(frozen=True)
@@ -29,7 +32,7 @@ class LivenessSettings:
 
     heartbeat_timeout_s: float = 1.5
     sample_timeout_s: float = 1.0
-    first_sample_timeout_s: float = 3.0
+    first_sample_timeout_s: float = 5.0
 
     def __post_init__(self) -> None:
         for name in ("heartbeat_timeout_s", "sample_timeout_s", "first_sample_timeout_s"):

@@ -32,6 +32,7 @@ import numpy as np
 import rclpy
 from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import Vector3Stamped
+from rcl_interfaces.srv import GetParameters
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.serialization import deserialize_message
@@ -48,7 +49,12 @@ from wheelclimb_campaign.evidence import (
     diagnosed_through,
     stamp_ns,
 )
-from wheelclimb_campaign.liveness import START_RUN_SERVICE, GraphView, Liveness
+from wheelclimb_campaign.liveness import (
+    RIG_PING_SERVICE,
+    START_RUN_SERVICE,
+    GraphView,
+    Liveness,
+)
 from wheelclimb_campaign.progress import ProgressBar
 from wheelclimb_campaign.rules import FAIL_SAFE, fail_safe
 from wheelclimb_campaign.settings import CampaignSettings
@@ -75,6 +81,7 @@ TOPICS = {  # topic -> (message class, its type name in the bag)
 STATUS_TOPIC = "/wheelclimb/campaign/status"
 OPERATOR_TOPIC = "/wheelclimb/campaign/operator"
 STOP_RUN_WAIT_S = 0.5
+PING_WAIT_S = 0.5  # longest wait for rig_node's answer before a run (a round trip on a link)
 #: Longest wait beyond settle_s for the diagnostics node to reach the run's last sample (its Imu
 #: queue holds 2.5 s at 400 Hz); then the alarm is late (rules.judge_run).
 CATCH_UP_S = 3.0
@@ -120,6 +127,7 @@ class CampaignNode(Node):
             self.create_subscription(cls, topic, self._receiver(topic, cls), profile, raw=True)
         self.start_client = self.create_client(StartRun, START_RUN_SERVICE)
         self.stop_client = self.create_client(StopRun, "/wheelclimb/stop_run")
+        self.ping_client = self.create_client(GetParameters, RIG_PING_SERVICE)
         self.status_pub = self.create_publisher(String, STATUS_TOPIC, qos(100, latched=True))
         self.create_subscription(String, OPERATOR_TOPIC, self._on_operator, qos(10))
 
@@ -216,20 +224,23 @@ class CampaignNode(Node):
             ))  # fmt: skip
         self._after(self.watch.check(now))
 
-    def wait_for_train(self, wait_s: float) -> None:
+    def wait_for_train(self, wait_s: float, settle_s: float) -> None:
         """Spin until nothing a run needs is missing (a rig busy with a run not this campaign's
-        counts as missing), saying what is awaited; RuntimeError after ``wait_s``."""
+        counts as missing, and is followed by ``settle_s``, as a run of its own would be),
+        saying what is awaited; RuntimeError after ``wait_s``."""
         deadline = time.monotonic() + wait_s
         said = None
+        busy = False
         while missing := self.watch.liveness.missing(time.monotonic(), busy_counts=True):
             if time.monotonic() > deadline:
                 raise RuntimeError(f"gave up after {wait_s:g} s: {missing}")
             if missing != said:
                 said = missing
                 print(f"waiting (at most {wait_s:g} s): {missing}", file=sys.stderr, flush=True)
+            busy = busy or bool(self.watch.liveness.rig_busy_with)
             self.spin_for(0.05)
         self.watch.liveness.arm()
-        self.spin_for(LATCHED_S)
+        self.spin_for(settle_s if busy else LATCHED_S)
 
     def spin_for(self, seconds: float) -> None:
         end = time.monotonic() + seconds
@@ -239,12 +250,26 @@ class CampaignNode(Node):
 
     def stop_rig(self) -> None:
         """Ask the rig to end the run in progress (fail-safe), waiting briefly for its answer."""
-        if not self.stop_client.service_is_ready():
-            return
-        future = self.stop_client.call_async(StopRun.Request())
-        end = time.monotonic() + STOP_RUN_WAIT_S
+        if self.stop_client.service_is_ready():
+            self._call(self.stop_client, StopRun.Request(), STOP_RUN_WAIT_S)
+
+    def confirm_rig(self):
+        """Just before a run: the watch's failure when rig_node does not answer a harmless
+        request (its parameters) within PING_WAIT_S, else None."""
+        if self._call(self.ping_client, GetParameters.Request(), PING_WAIT_S):
+            return None
+        why = f"rig_node did not answer within {PING_WAIT_S:g} s (link down?)"
+        return self.watch.fail(fail_safe(why), time.monotonic())
+
+    def _call(self, client, request, wait_s: float) -> bool:
+        """Call ``client``, spinning at most ``wait_s``; whether the answer came."""
+        future = client.call_async(request)
+        end = time.monotonic() + wait_s
         while not future.done() and time.monotonic() < end:
             rclpy.spin_once(self, timeout_sec=0.01)
+        if not future.done():
+            client.remove_pending_request(future)
+        return future.done()
 
     def settle(self, settle_s: float, window: RunWindow | None) -> None:
         """Wait ``settle_s``, then on (at most CATCH_UP_S) until the diagnostics node's lateral
@@ -323,7 +348,7 @@ def run_campaign(node: CampaignNode, settings: CampaignSettings, out_dir: Path,
     prefix = settings.label or "campaign"
     if node.operator and sys.stdin.isatty():
         threading.Thread(target=_key_marks, args=(node,), daemon=True).start()
-    node.wait_for_train(settings.wait_s)
+    node.wait_for_train(settings.wait_s, settings.settle_s)
     while (speed := campaign.next_speed_mps()) is not None:
         index = len(campaign.runs) + 1
         run_id = f"{prefix}-{index:02d}-{speed:g}mps"
@@ -331,6 +356,8 @@ def run_campaign(node: CampaignNode, settings: CampaignSettings, out_dir: Path,
             progress.update(index - 1, speed, "starting")
         node.announce({"event": "next_speed", "speed_mps": speed, "run_id": run_id})
         forbidden = node.watch.start_run(time.monotonic())
+        if forbidden is None and not node.operator:
+            forbidden = node.confirm_rig()
         if forbidden is not None:
             node._after(forbidden)
             campaign.refuse_start(forbidden)
