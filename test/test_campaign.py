@@ -23,9 +23,9 @@ from ros_support import spin_until, start, stop  # noqa: E402
 
 pytestmark = [pytest.mark.ros, pytest.mark.slow]
 SPEEDS = ("2", "3", "4")  # 2 mm over 1 m at yaw 0: no flange contact (the model's truth)
-#: The watch's heartbeat timeout (watch.WatchSettings): the diagnostics node's status is due
-#: every 1 s, so a dead node is noticed 1.5 s after its last status at the latest.
-HEARTBEAT_TIMEOUT_S = 1.5
+#: The watch's heartbeat timeout (liveness.LivenessSettings): the diagnostics node's status is due
+#: every 1 s, so a dead node is noticed 2 s after its last status at the latest.
+HEARTBEAT_TIMEOUT_S = 2.0
 #: The campaign starts with the nodes: the rig's first start (its model compiled, tables built)
 #: may take a minute on a loaded machine, longer than a user's campaign waits (5 s).
 START_WAIT_S = 120.0

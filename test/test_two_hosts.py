@@ -14,7 +14,6 @@ src/wheelclimb_campaign/benchmarks/link_faults.py).
 from __future__ import annotations
 
 import json
-import re
 import signal
 import time
 
@@ -24,6 +23,7 @@ pytest.importorskip("rclpy", reason="system tests need the built workspace (make
 
 import two_hosts
 from ros_support import ctrl_c
+from two_hosts import QUIET, events, finish, in_a_run, link_down, start_campaign
 
 pytestmark = [
     pytest.mark.ros,
@@ -31,17 +31,13 @@ pytestmark = [
     pytest.mark.skipif(two_hosts.unavailable() is not None, reason=str(two_hosts.unavailable())),
 ]
 #: liveness.LivenessSettings: the rig's samples silent 1 s in a run; a node's status (every 1 s)
-#: silent 1.5 s. The campaign's loop and the observer's receipt add tens of ms at most.
+#: silent 2 s. The campaign's loop and the observer's receipt add tens of ms at most.
 SAMPLE_TIMEOUT_S = 1.0
-HEARTBEAT_TIMEOUT_S = 1.5
-LOOP_S = 0.5  # the campaign's loop, its status over loopback, and a loaded machine
+HEARTBEAT_TIMEOUT_S = 2.0
 LINK_DOWN_S = 2.0
-START_WAIT_S = "120"  # the campaign starts while the rig may still compile its model
+LOOP_S = 0.5  # the campaign's loop, its status over loopback, and a loaded machine
 #: +1 deg, 2 mm over 1 m: a campaign that steps up at 2 m/s and stops at 3 (17 Dec figures).
 DECIDING = ("--speeds-mps", "2", "3", "--yaw-deg", "1", "--misalignment-mm", "2")
-#: 0 deg, 2 mm over 1 m: no flange contact at 2-4 m/s, every run NORMAL.
-QUIET = ("--speeds-mps", "2", "3", "4", "--yaw-deg", "0", "--misalignment-mm", "2")
-RIG_RUN = re.compile(r"run (\S+?):? .*?(\d+) of (\d+) samples published")
 
 
 @pytest.fixture(scope="module")
@@ -58,20 +54,10 @@ def pair(ros_env):
 
 @pytest.fixture(scope="module")
 def train(pair, executable):
-    """The train side running in its namespace; ``restart_diagnostics()`` after a kill."""
+    """The train side running in its namespace."""
     hosts, _ = pair
-    rig, rig_out = hosts.start("train", [executable("wheelclimb_sim", "rig_node"), "--ros-args",
-                                         "-p", "real_time_factor:=1.0"])  # fmt: skip
-    side = {"rig": rig, "rig_out": rig_out}
-
-    def restart_diagnostics():
-        command = [executable("wheelclimb_diag", "diagnostics_node")]
-        side["diagnostics"] = hosts.start("train", command)[0]
-
-    restart_diagnostics()
-    hosts.start("train", [executable("wheelclimb_diag", "criteria_node")])
-    assert rig_out.wait_for("rig ready", 300.0), rig_out.text()
-    side["restart_diagnostics"] = restart_diagnostics
+    side = two_hosts.Train(hosts, executable)
+    assert side.rig_out.wait_for("rig ready", 300.0), side.rig_out.text()
     return side
 
 
@@ -79,55 +65,6 @@ def train(pair, executable):
 def observer(pair):
     hosts, _ = pair
     return hosts.observe()[1]
-
-
-def campaign(hosts, executable, side: str, out, label: str, *args: str):
-    """Start ``wheelclimb-campaign run --json`` in ``side``'s namespace."""
-    command = [executable("wheelclimb_campaign", "wheelclimb-campaign"), "run", *args,
-               "--misalignment-length-m", "1.0", "--out", out, "--json", "--label", label,
-               "--wait-s", START_WAIT_S]  # fmt: skip
-    return hosts.start(side, command)
-
-
-def in_a_run(hosts, executable, observer, out, label: str, duration_s: str):
-    """A quiet campaign started in the control car, once its first run's samples arrive there:
-    (when it was started, its process, its output)."""
-    since = time.monotonic()
-    process, output = campaign(hosts, executable, "car", out, label, *QUIET,
-                               "--duration-s", duration_s)  # fmt: skip
-    wait_event(observer, since, "first_sample")
-    return since, process, output
-
-
-def finish(process, output, timeout_s: float = 120.0) -> tuple[int, dict]:
-    """The campaign's exit code and its --json result."""
-    process.wait(timeout=timeout_s)
-    time.sleep(0.1)  # the reader thread's last lines
-    line = next((ln for _, ln in output.lines if ln.startswith('{"stopped_at_mps"')), None)
-    assert line is not None, output.text()
-    return process.returncode, json.loads(line)
-
-
-def events(observer, since_s: float, name: str) -> list[dict]:
-    return [e for e in observer.events() if e["t"] >= since_s and e["event"] == name]
-
-
-def wait_event(observer, since_s: float, name: str, number: int = 1, timeout_s: float = 150.0):
-    """The ``number``-th event ``name`` after ``since_s``."""
-    deadline = time.monotonic() + timeout_s
-    while len(found := events(observer, since_s, name)) < number:
-        assert time.monotonic() < deadline, (name, observer.text())
-        time.sleep(0.01)
-    return found[number - 1]
-
-
-def link_down(hosts) -> float:
-    """Set the link down for LINK_DOWN_S, then up again; when it went down."""
-    down_s = time.monotonic()
-    hosts.link(up=False)
-    time.sleep(LINK_DOWN_S)
-    hosts.link(up=True)
-    return down_s
 
 
 def stopped_fail_safe(observer, since_s: float, process, output) -> dict:
@@ -138,12 +75,6 @@ def stopped_fail_safe(observer, since_s: float, process, output) -> dict:
     assert code == 3 and stop["kind"] == "fail_safe", (result, output.text())
     assert len(events(observer, since_s, "start_run")) == 1
     return stop
-
-
-def rig_runs(rig_out, label: str) -> dict[str, tuple[int, int]]:
-    """(samples published, the run's samples) per run of ``label``, in order (the rig's log)."""
-    return {m[1]: (int(m[2]), int(m[3])) for _, line in rig_out.lines
-            if (m := RIG_RUN.search(line)) and m[1].startswith(label)}  # fmt: skip
 
 
 def decisions(out) -> list[tuple[float, str, list[str], int]]:
@@ -160,9 +91,9 @@ def test_a_campaign_across_the_link_decides_as_on_one_host(pair, train, observer
                                                            tmp_path):  # fmt: skip
     hosts, _ = pair
     assert hosts.interfaces("car") == sorted(["lo", hosts.veth["car"]])  # nothing but the link
-    one_host = campaign(hosts, executable, "train", tmp_path / "one", "same", *DECIDING)
+    one_host = start_campaign(hosts, executable, "train", tmp_path / "one", "same", *DECIDING)
     code_one, result_one = finish(*one_host)
-    across = campaign(hosts, executable, "car", tmp_path / "two", "same", *DECIDING)
+    across = start_campaign(hosts, executable, "car", tmp_path / "two", "same", *DECIDING)
     code_two, result_two = finish(*across)
     assert (code_two, result_two) == (code_one, result_one)
     assert decisions(tmp_path / "two") == decisions(tmp_path / "one")
@@ -182,14 +113,14 @@ def test_link_down_mid_run_stops_fail_safe_and_the_train_records_every_sample(
     assert recorder_out.wait_for("recording /wheelclimb/imu", 60.0), recorder_out.text()
     since, process, output = in_a_run(hosts, executable, observer, tmp_path / "c", "linkmid", "2")
     time.sleep(0.3)  # samples flowing
-    down_s = link_down(hosts)
+    down_s = link_down(hosts, LINK_DOWN_S)
     stop = stopped_fail_safe(observer, since, process, output)
     assert 0.0 < stop["t"] - down_s <= SAMPLE_TIMEOUT_S + LOOP_S, (stop, down_s)
-    assert train["rig_out"].wait_for("run linkmid-01-2mps", 10.0), train["rig_out"].text()
+    assert train.rig_out.wait_for("run linkmid-01-2mps", 10.0), train.rig_out.text()
     ctrl_c(recorder)
     with Reader(bag) as reader:
         counts = {c.topic: c.msgcount for c in reader.connections}
-    ((run_id, (published, _)),) = rig_runs(train["rig_out"], "linkmid").items()
+    ((run_id, (published, _)),) = train.runs("linkmid").items()
     assert (run_id, published) == ("linkmid-01-2mps", counts["/wheelclimb/imu"]), counts
     assert counts["/wheelclimb/wheel_forces"] == counts["/wheelclimb/imu"]
 
@@ -199,15 +130,15 @@ def test_link_down_between_runs_stops_and_starts_no_run_it_cannot_see(
 ):
     hosts, _ = pair
     since = time.monotonic()
-    process, output = campaign(hosts, executable, "car", tmp_path / "c", "linkgap", *QUIET)
+    process, output = start_campaign(hosts, executable, "car", tmp_path / "c", "linkgap", *QUIET)
     # The rig's result is out: the campaign is settling (1 s) before its next run.
-    assert train["rig_out"].wait_for("run linkgap-01-2mps", 150.0), train["rig_out"].text()
-    down_s = link_down(hosts)
+    assert train.rig_out.wait_for("run linkgap-01-2mps", 150.0), train.rig_out.text()
+    down_s = link_down(hosts, LINK_DOWN_S)
     stop = stopped_fail_safe(observer, since, process, output)
-    # The last status heard came before the link went down: silent 1.5 s after it at most.
+    # The last status heard came before the link went down: silent 2 s after it at most.
     assert 0.0 < stop["t"] - down_s <= HEARTBEAT_TIMEOUT_S + LOOP_S, (stop, down_s)
     time.sleep(1.0)  # a request sent into the dead link would reach the rig now
-    assert list(rig_runs(train["rig_out"], "linkgap")) == ["linkgap-01-2mps"]
+    assert list(train.runs("linkgap")) == ["linkgap-01-2mps"]
 
 
 def test_a_killed_campaign_restarted_waits_for_the_rigs_run_to_end(
@@ -218,13 +149,13 @@ def test_a_killed_campaign_restarted_waits_for_the_rigs_run_to_end(
     # across the link up to 3 s, Fast DDS's announcement period) before the run is over.
     _, killed, _ = in_a_run(hosts, executable, observer, tmp_path / "a", "killed", "10")
     killed.send_signal(signal.SIGKILL)
-    again = campaign(hosts, executable, "car", tmp_path / "b", "again", "--speeds-mps", "2",
+    again = start_campaign(hosts, executable, "car", tmp_path / "b", "again", "--speeds-mps", "2",
                      "--misalignment-mm", "2", "--duration-s", "1")  # fmt: skip
     code, result = finish(*again)
     assert code == 0 and result["runs"][0]["alarm"] == "NORMAL", again[1].text()
     said = again[1].text()
-    assert "rig_node busy with run 'killed-01-2mps'" in said, (said, train["rig_out"].text())
-    runs = rig_runs(train["rig_out"], "")
+    assert "rig_node busy with run 'killed-01-2mps'" in said, (said, train.rig_out.text())
+    runs = train.runs("")
     assert list(runs)[-2:] == ["killed-01-2mps", "again-01-2mps"]  # the killed run ran out
     published, samples = runs["killed-01-2mps"]
     assert published == samples  # all of it: a dead campaign stops nothing
@@ -236,12 +167,12 @@ def test_the_trains_diagnostics_node_killed_stops_the_campaign(
     hosts, _ = pair
     # After the other campaigns: the restarted node's first samples may be slow (a loaded machine).
     since, process, output = in_a_run(hosts, executable, observer, tmp_path / "c", "diagkill", "2")
-    train["diagnostics"].send_signal(signal.SIGKILL)
+    train.diagnostics.send_signal(signal.SIGKILL)
     killed_s = time.monotonic()
     try:
         stop = stopped_fail_safe(observer, since, process, output)
     finally:
-        train["restart_diagnostics"]()
+        train.start_diagnostics()
     assert "diagnostics_node silent" in stop["reason"], stop
     assert 0.0 < stop["t"] - killed_s <= HEARTBEAT_TIMEOUT_S + LOOP_S, (stop, killed_s)
 

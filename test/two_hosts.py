@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import json
 import os
+import re
 import secrets
 import shutil
 import subprocess
@@ -19,6 +20,10 @@ import threading
 import time
 from pathlib import Path
 
+#: 0 deg, 2 mm over 1 m: no flange contact at 2-4 m/s, every run NORMAL.
+QUIET = ("--speeds-mps", "2", "3", "4", "--yaw-deg", "0", "--misalignment-mm", "2")
+START_WAIT_S = "120"  # a campaign may start while the rig still compiles its model
+RIG_RUN = re.compile(r"run (\S+?):? .*?(\d+) of (\d+) samples published")
 PREFIX = "wheelclimb-"  # namespace names: wheelclimb-<pid>-<hex>-train / -car
 ADDRESSES = {"train": "10.203.20.1", "car": "10.203.20.2"}  # a /30 inside the namespaces only
 OBSERVER = Path(__file__).with_name("two_hosts_observer.py")
@@ -176,3 +181,79 @@ class HostPair:
             process.wait()
         for name in self.netns.values():
             subprocess.run(["ip", "netns", "del", name], capture_output=True)
+
+
+class Train:
+    """The train side in ``hosts``' train namespace: rig_node (real time), diagnostics_node,
+    criteria_node; ``executable(package, name)`` resolves a node as ``ros2 run`` does."""
+
+    def __init__(self, hosts: HostPair, executable) -> None:
+        self.hosts, self.executable = hosts, executable
+        self.start_rig()
+        self.start_diagnostics()
+        hosts.start("train", [executable("wheelclimb_diag", "criteria_node")])
+
+    def start_rig(self) -> None:
+        command = [self.executable("wheelclimb_sim", "rig_node"), "--ros-args",
+                   "-p", "real_time_factor:=1.0"]  # fmt: skip
+        self.rig, self.rig_out = self.hosts.start("train", command)
+
+    def start_diagnostics(self) -> None:
+        command = [self.executable("wheelclimb_diag", "diagnostics_node")]
+        self.diagnostics = self.hosts.start("train", command)[0]
+
+    def runs(self, label: str) -> dict[str, tuple[int, int]]:
+        """(samples published, the run's samples) per run whose id starts with ``label``, in
+        order (the rig's log)."""
+        return {m[1]: (int(m[2]), int(m[3])) for _, line in self.rig_out.lines
+                if (m := RIG_RUN.search(line)) and m[1].startswith(label)}  # fmt: skip
+
+
+def start_campaign(hosts: HostPair, executable, side: str, out, label: str, *args: str):
+    """Start ``wheelclimb-campaign run --json`` in ``side``'s namespace: (process, output)."""
+    command = [executable("wheelclimb_campaign", "wheelclimb-campaign"), "run", *args,
+               "--misalignment-length-m", "1.0", "--out", out, "--json", "--label", label,
+               "--wait-s", START_WAIT_S]  # fmt: skip
+    return hosts.start(side, command)
+
+
+def events(observer: Output, since_s: float, name: str) -> list[dict]:
+    """The observer's events ``name`` that arrived after ``since_s``."""
+    return [e for e in observer.events() if e["t"] >= since_s and e["event"] == name]
+
+
+def wait_event(observer: Output, since_s: float, name: str, timeout_s: float = 150.0) -> dict:
+    """The first event ``name`` after ``since_s``; TimeoutError after ``timeout_s``."""
+    deadline = time.monotonic() + timeout_s
+    while not (found := events(observer, since_s, name)):
+        if time.monotonic() > deadline:
+            raise TimeoutError(f"no {name} event in {timeout_s:g} s:\n{observer.text()}")
+        time.sleep(0.01)
+    return found[0]
+
+
+def in_a_run(hosts: HostPair, executable, observer: Output, out, label: str, duration_s: str):
+    """A quiet campaign started in the control car, once its first run's samples arrive there:
+    (when it was started, its process, its output)."""
+    since = time.monotonic()
+    process, output = start_campaign(hosts, executable, "car", out, label, *QUIET,
+                                     "--duration-s", duration_s)  # fmt: skip
+    wait_event(observer, since, "first_sample")
+    return since, process, output
+
+
+def finish(process: subprocess.Popen, output: Output, timeout_s: float = 120.0):
+    """The campaign's exit code and its --json result (None when it printed none)."""
+    process.wait(timeout=timeout_s)
+    time.sleep(0.1)  # the reader thread's last lines
+    line = next((ln for _, ln in output.lines if ln.startswith('{"stopped_at_mps"')), None)
+    return process.returncode, None if line is None else json.loads(line)
+
+
+def link_down(hosts: HostPair, seconds: float) -> float:
+    """Set the link down for ``seconds``, then up again; when it went down."""
+    down_s = time.monotonic()
+    hosts.link(up=False)
+    time.sleep(seconds)
+    hosts.link(up=True)
+    return down_s

@@ -1,7 +1,7 @@
 """What tells the campaign the train side is gone, and how soon (issue 21.2, issue 20.4).
 
 Times are the watch's monotonic wall time [s]; the bounds are LivenessSettings' defaults:
-heartbeats (sent every 1 s) silent 1.5 s, the rig's samples (400 Hz) silent 1 s within a run,
+heartbeats (sent every 1 s) silent 2 s, the rig's samples (400 Hz) silent 1 s within a run,
 the first sample due 5 s after StartRun.
 """
 
@@ -45,8 +45,8 @@ def test_a_run_needs_both_heartbeats_recent() -> None:
     live.heartbeat(DIAGNOSTICS_STATUS, "", 0.0)
     assert live.missing(0.5) == "no status from rig_node (its /diagnostics)"
     live.heartbeat(RIG_STATUS, "idle", 0.5)
-    assert live.missing(1.5) is None
-    assert live.missing(1.6).startswith("diagnostics_node silent for 1.60 s")
+    assert live.missing(2.0) is None
+    assert live.missing(2.1).startswith("diagnostics_node silent for 2.10 s")
 
 
 def test_a_rig_busy_with_another_campaigns_run_holds_the_start() -> None:
@@ -63,9 +63,8 @@ def test_operator_mode_watches_the_diagnostics_node_only() -> None:
     live.heartbeat(DIAGNOSTICS_STATUS, "", 0.0)
     assert live.missing(0.1) is None
     live.arm()
-    live.run_started(0.1)  # no StartRun in operator mode, but no sample is due either way
-    assert live.lost(1.4) is None
-    assert "diagnostics_node silent" in live.lost(1.6)
+    assert live.lost(2.0) is None
+    assert "diagnostics_node silent" in live.lost(2.1)
 
 
 @pytest.mark.parametrize(
@@ -87,8 +86,8 @@ def test_a_node_that_left_the_graph_is_lost_at_once_between_runs(view, reason) -
 def test_a_silent_heartbeat_is_lost_between_runs_too() -> None:
     live = train_side()
     live.heartbeat(DIAGNOSTICS_STATUS, "", 1.0)
-    assert live.lost(1.5) is None
-    assert live.lost(1.51).startswith("rig_node silent for 1.51 s")  # the rig's last was at 0
+    assert live.lost(2.0) is None
+    assert live.lost(2.01).startswith("rig_node silent for 2.01 s")  # the rig's last was at 0
 
 
 def test_samples_stopping_in_a_run_are_lost_after_the_sample_timeout() -> None:

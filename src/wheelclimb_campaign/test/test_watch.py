@@ -53,7 +53,7 @@ def test_stale_before_the_run_is_live_is_the_silence_before_its_first_sample() -
     watch = running()
     assert watch.alarm(S.STALE, 0.1) is None  # warm-up, or the rig still simulating
     assert watch.status(DIAGNOSTICS_STATUS, STALE, "no Imu", 0.5) is None
-    assert watch.check(5.0) is not None  # but the heartbeat is due: 1.5 s (liveness)
+    assert watch.check(5.0) is not None  # but the heartbeat is due: 2 s (liveness)
 
 
 def test_stale_after_live_stops_unless_the_result_follows_within_the_grace() -> None:
@@ -77,8 +77,8 @@ def test_stale_after_live_stops_unless_the_result_follows_within_the_grace() -> 
 def test_a_silent_diagnostics_node_stops_the_run() -> None:
     watch = running(now_s=0.0)
     watch.status(DIAGNOSTICS_STATUS, OK, "", 1.0)
-    assert watch.check(2.4) is None
-    decision = watch.check(2.6)
+    assert watch.check(2.9) is None
+    decision = watch.check(3.1)
     assert decision.kind == FAIL_SAFE and "silent" in decision.reason
 
 

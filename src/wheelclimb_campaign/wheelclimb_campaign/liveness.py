@@ -30,7 +30,7 @@ class LivenessSettings:
     a run's samples stop just before its result); ``first_sample_timeout_s``: longest wait from
     StartRun to the run's first sample (the rig simulates the run first). All wall time [s]."""
 
-    heartbeat_timeout_s: float = 1.5
+    heartbeat_timeout_s: float = 2.0
     sample_timeout_s: float = 1.0
     first_sample_timeout_s: float = 5.0
 
