@@ -27,7 +27,7 @@ SPEEDS = ("2", "3", "4")  # 2 mm over 1 m at yaw 0: no flange contact (the model
 #: every 1 s, so a dead node is noticed 2 s after its last status at the latest.
 HEARTBEAT_TIMEOUT_S = 2.0
 #: The campaign starts with the nodes: the rig's first start (its model compiled, tables built)
-#: may take a minute on a loaded machine, longer than a user's campaign waits (5 s).
+#: may take a minute on a loaded machine, longer than a user's campaign waits (wait_s, 4 s).
 START_WAIT_S = 120.0
 SAMPLE_TIMEOUT_S = 1.0  # liveness.LivenessSettings: the rig's samples silent that long in a run
 

@@ -31,7 +31,7 @@ class CampaignSettings:
     process: str = "B"
     result_margin_s: float = 60.0
     settle_s: float = 1.0
-    wait_s: float = 5.0
+    wait_s: float = 4.0
     label: str = ""
 
     def __post_init__(self) -> None:
