@@ -32,6 +32,7 @@ import numpy as np
 import rclpy
 from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import Vector3Stamped
+from rcl_interfaces.srv import GetParameters
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.serialization import deserialize_message
@@ -47,6 +48,12 @@ from wheelclimb_campaign.evidence import (
     RunWindow,
     diagnosed_through,
     stamp_ns,
+)
+from wheelclimb_campaign.liveness import (
+    RIG_PING_SERVICE,
+    START_RUN_SERVICE,
+    GraphView,
+    Liveness,
 )
 from wheelclimb_campaign.progress import ProgressBar
 from wheelclimb_campaign.rules import FAIL_SAFE, fail_safe
@@ -74,12 +81,15 @@ TOPICS = {  # topic -> (message class, its type name in the bag)
 STATUS_TOPIC = "/wheelclimb/campaign/status"
 OPERATOR_TOPIC = "/wheelclimb/campaign/operator"
 STOP_RUN_WAIT_S = 0.5
+PING_WAIT_S = 0.5  # longest wait for rig_node's answer before a run (a round trip on a link)
 #: Longest wait beyond settle_s for the diagnostics node to reach the run's last sample (its Imu
 #: queue holds 2.5 s at 400 Hz); then the alarm is late (rules.judge_run).
 CATCH_UP_S = 3.0
 #: After the lateral velocity of the last sample, its alarm (published just after it) may follow.
 LAST_ALARM_S = 0.2
-DISCOVERY_TIMEOUT_S = 15.0  # longest wait for the diagnostics node's first status
+GRAPH_PERIOD_S = 0.1  # how often the watch looks at the ROS graph
+LATCHED_S = 0.3  # after the train side is there: for the alarm's latched state
+SAMPLE_TOPICS = frozenset({"/wheelclimb/imu", "/wheelclimb/wheel_forces"})  # the rig's samples
 
 
 def qos(depth: int, latched: bool = False, best_effort: bool = False) -> QoSProfile:
@@ -98,8 +108,8 @@ class CampaignNode(Node):
 
     def __init__(self, watch: WatchSettings | None = None, operator: bool = False) -> None:
         super().__init__("campaign")
-        self.watch = LiveWatch(watch)
-        self.operator = operator
+        self.watch = LiveWatch(watch, Liveness(rig=not operator))
+        self._graph_due_s = 0.0
         self.alarms: list[AlarmSeen] = []
         self.pulses: list[PulseSeen] = []
         self.velocity: list[tuple[float, float]] = []
@@ -110,11 +120,14 @@ class CampaignNode(Node):
         self.marks: list[str] = []  # the operator's "start" / "end"
         self.stopped_event: dict | None = None
         for topic, (cls, _) in TOPICS.items():
+            # The rig's samples best effort: over a link that drops, late samples are no use
+            # and a reliable reader would have them resent; the alarm latched (its state).
             profile = qos(1000, latched=topic == "/wheelclimb/alarm",
-                          best_effort=topic == "/wheelclimb/imu")  # fmt: skip
+                          best_effort=topic in SAMPLE_TOPICS)  # fmt: skip
             self.create_subscription(cls, topic, self._receiver(topic, cls), profile, raw=True)
-        self.start_client = self.create_client(StartRun, "/wheelclimb/start_run")
+        self.start_client = self.create_client(StartRun, START_RUN_SERVICE)
         self.stop_client = self.create_client(StopRun, "/wheelclimb/stop_run")
+        self.ping_client = self.create_client(GetParameters, RIG_PING_SERVICE)
         self.status_pub = self.create_publisher(String, STATUS_TOPIC, qos(100, latched=True))
         self.create_subscription(String, OPERATOR_TOPIC, self._on_operator, qos(10))
 
@@ -128,7 +141,11 @@ class CampaignNode(Node):
             "/wheelclimb/imu": self._on_imu,
         }.get(topic)
 
+        sample = topic in SAMPLE_TOPICS
+
         def receive(raw: bytes) -> None:
+            if sample:
+                self.watch.liveness.sample(time.monotonic())
             if self.bag is not None:
                 writer, index = self.bag
                 writer.write(index[topic], self.get_clock().now().nanoseconds, raw)
@@ -187,8 +204,43 @@ class CampaignNode(Node):
     def announce(self, event: dict) -> None:
         self.status_pub.publish(String(data=json.dumps(event)))
 
+    @property
+    def operator(self) -> bool:
+        """Operator mode: no rig (its status, service and samples are not expected)."""
+        return not self.watch.liveness.rig
+
+    @operator.setter
+    def operator(self, value: bool) -> None:
+        self.watch.liveness.rig = not value
+
     def check(self) -> None:
-        self._after(self.watch.check(time.monotonic()))
+        now = time.monotonic()
+        if now >= self._graph_due_s:
+            self._graph_due_s = now + GRAPH_PERIOD_S
+            self.watch.liveness.graph(GraphView(
+                self.start_client.service_is_ready(),
+                self.count_publishers("/wheelclimb/imu"),
+                self.count_publishers("/wheelclimb/alarm"),
+            ))  # fmt: skip
+        self._after(self.watch.check(now))
+
+    def wait_for_train(self, wait_s: float, settle_s: float) -> None:
+        """Spin until nothing a run needs is missing (a rig busy with a run not this campaign's
+        counts as missing, and is followed by ``settle_s``, as a run of its own would be),
+        saying what is awaited; RuntimeError after ``wait_s``."""
+        deadline = time.monotonic() + wait_s
+        said = None
+        busy = False
+        while missing := self.watch.liveness.missing(time.monotonic(), busy_counts=True):
+            if time.monotonic() > deadline:
+                raise RuntimeError(f"gave up after {wait_s:g} s: {missing}")
+            if missing != said:
+                said = missing
+                print(f"waiting (at most {wait_s:g} s): {missing}", file=sys.stderr, flush=True)
+            busy = busy or bool(self.watch.liveness.rig_busy_with)
+            self.spin_for(0.05)
+        self.watch.liveness.arm()
+        self.spin_for(settle_s if busy else LATCHED_S)
 
     def spin_for(self, seconds: float) -> None:
         end = time.monotonic() + seconds
@@ -198,12 +250,26 @@ class CampaignNode(Node):
 
     def stop_rig(self) -> None:
         """Ask the rig to end the run in progress (fail-safe), waiting briefly for its answer."""
-        if not self.stop_client.service_is_ready():
-            return
-        future = self.stop_client.call_async(StopRun.Request())
-        end = time.monotonic() + STOP_RUN_WAIT_S
+        if self.stop_client.service_is_ready():
+            self._call(self.stop_client, StopRun.Request(), STOP_RUN_WAIT_S)
+
+    def confirm_rig(self):
+        """Just before a run: the watch's failure when rig_node does not answer a harmless
+        request (its parameters) within PING_WAIT_S, else None."""
+        if self._call(self.ping_client, GetParameters.Request(), PING_WAIT_S):
+            return None
+        why = f"rig_node did not answer within {PING_WAIT_S:g} s (link down?)"
+        return self.watch.fail(fail_safe(why), time.monotonic())
+
+    def _call(self, client, request, wait_s: float) -> bool:
+        """Call ``client``, spinning at most ``wait_s``; whether the answer came."""
+        future = client.call_async(request)
+        end = time.monotonic() + wait_s
         while not future.done() and time.monotonic() < end:
             rclpy.spin_once(self, timeout_sec=0.01)
+        if not future.done():
+            client.remove_pending_request(future)
+        return future.done()
 
     def settle(self, settle_s: float, window: RunWindow | None) -> None:
         """Wait ``settle_s``, then on (at most CATCH_UP_S) until the diagnostics node's lateral
@@ -227,6 +293,7 @@ def rig_run(node: CampaignNode, settings: CampaignSettings, speed: float, run_id
     """One run through StartRun: its RunEnd, or None when the result is missing or late (the
     watch's failure, if any, is in ``node.watch.failure``)."""
     fields = settings.start_run_fields(speed, run_id)
+    node.watch.liveness.run_started(time.monotonic())
     future = node.start_client.call_async(StartRun.Request(**fields))
     deadline = time.monotonic() + settings.duration_s + settings.result_margin_s
     while not future.done():
@@ -281,14 +348,7 @@ def run_campaign(node: CampaignNode, settings: CampaignSettings, out_dir: Path,
     prefix = settings.label or "campaign"
     if node.operator and sys.stdin.isatty():
         threading.Thread(target=_key_marks, args=(node,), daemon=True).start()
-    if not node.operator and not node.start_client.wait_for_service(timeout_sec=120.0):
-        raise RuntimeError("no /wheelclimb/start_run service: is rig_node running?")
-    # The alarm's current state and a status of every node; a new participant may take some
-    # seconds to be discovered on a busy machine.
-    node.spin_for(1.5)
-    deadline = time.monotonic() + DISCOVERY_TIMEOUT_S
-    while node.watch.last_heartbeat_s is None and time.monotonic() < deadline:
-        node.spin_for(0.1)
+    node.wait_for_train(settings.wait_s, settings.settle_s)
     while (speed := campaign.next_speed_mps()) is not None:
         index = len(campaign.runs) + 1
         run_id = f"{prefix}-{index:02d}-{speed:g}mps"
@@ -296,6 +356,8 @@ def run_campaign(node: CampaignNode, settings: CampaignSettings, out_dir: Path,
             progress.update(index - 1, speed, "starting")
         node.announce({"event": "next_speed", "speed_mps": speed, "run_id": run_id})
         forbidden = node.watch.start_run(time.monotonic())
+        if forbidden is None and not node.operator:
+            forbidden = node.confirm_rig()
         if forbidden is not None:
             node._after(forbidden)
             campaign.refuse_start(forbidden)
@@ -358,10 +420,13 @@ def main(args=None) -> int:
     from wheelclimb_campaign.report import write_report
     from wheelclimb_campaign.simulator import simulator_model
 
+    d = CampaignSettings  # its fields' defaults
     declared = {
-        "params": "scale_rig", "speeds_mps": [2.0, 3.0, 4.0, 5.0, 6.0], "yaw_deg": 0.0,
-        "misalignment_mm": 0.0, "misalignment_length_m": 1.0, "force_n": 0.0, "hold_s": 0.1,
-        "duration_s": 1.0, "out_dir": "campaign_report", "record": True, "operator": False,
+        "params": d.params, "speeds_mps": [2.0, 3.0, 4.0, 5.0, 6.0], "yaw_deg": 0.0,
+        "misalignment_mm": 0.0, "misalignment_length_m": d.track_misalignment_length_m,
+        "force_n": d.force_n, "hold_s": d.hold_s, "duration_s": d.duration_s,
+        "result_margin_s": d.result_margin_s, "wait_s": d.wait_s,
+        "out_dir": "campaign_report", "record": True, "operator": False,
     }  # fmt: skip
     specs = [
         ParameterSpec(name, v, "see wheelclimb-campaign run --help") for name, v in declared.items()
@@ -381,6 +446,8 @@ def main(args=None) -> int:
             force_n=values["force_n"],
             hold_s=values["hold_s"],
             duration_s=values["duration_s"],
+            result_margin_s=values["result_margin_s"],
+            wait_s=values["wait_s"],
         )
         out_dir = Path(values["out_dir"])
         progress = ProgressBar(len(settings.speeds_mps))
