@@ -76,6 +76,12 @@ class ParameterSet:
     # the wheelset (elastic model only; the rigid model takes the journals, eq 3.25): 0 at the
     # journals, minus the rolling radius at the rig's gimbal roll axis (App. B).
     lateral_load_height_m: float
+    # Series lateral compliance between each wheel's tread and the wheelset's mass (elastic model
+    # only): a tread mass on a lateral spring and damper (docs/parameters.md, "Series lateral
+    # compliance"); stiffness 0 means none (the tread moves with the wheelset).
+    wheel_lateral_stiffness_npm: float
+    wheel_lateral_damping_nspm: float
+    wheel_tread_mass_kg: float
 
     def __post_init__(self) -> None:
         _validate(self)
@@ -115,6 +121,7 @@ _POSITIVE = (
     "rail_vertical_modal_mass_kg",
     "contact_restitution",
     "contact_restitution_speed_mps",
+    "wheel_tread_mass_kg",
 )
 _NON_NEGATIVE = (
     "primary_lateral_stiffness_npm",
@@ -133,6 +140,8 @@ _NON_NEGATIVE = (
     "rail_vertical_damping_nspm",
     "hold_stop_stiffness_npm",
     "hold_stop_damping_nspm",
+    "wheel_lateral_stiffness_npm",
+    "wheel_lateral_damping_nspm",
 )
 _SIGNED = (
     "truck_yaw_rad",

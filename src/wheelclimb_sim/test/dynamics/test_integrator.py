@@ -111,3 +111,32 @@ def test_nan_initial_state_raises():
             oscillator, position_event, (OMEGA, 2.0), 0.0, np.array([np.nan, 0.0]), 1.0,
             rtol=1e-6, atol=np.array([1e-6, 1e-6]), sample_dt=1e-3, h_max=0.1, n_events=2,
         )  # fmt: skip
+
+
+@numba.njit(cache=True)
+def oscillator_and_constant(t, x, args, dxdt):
+    oscillator(t, x[:2], args, dxdt[:2])
+    dxdt[2] = 0.0
+
+
+def test_a_state_with_infinite_tolerance_is_left_out_of_the_error_norm():
+    # A held-constant third component with atol = inf must not change a single step: the norm's
+    # mean runs over the two controlled components only (elastic model: a rigid tread).
+    plain = run(1e-7)
+    padded = integrate(
+        oscillator_and_constant, position_event, (OMEGA, 2.0), 0.0, np.array([1.0, 0.0, 0.0]),
+        1.0, rtol=1e-7, atol=np.array([1e-7, 1e-7 * OMEGA, np.inf]), sample_dt=1e-3, h_max=0.1,
+        terminal=np.array((False, False)), n_events=2,
+    )  # fmt: skip
+    np.testing.assert_array_equal(padded.state[:, :2], plain.state)
+    assert padded.accepted_steps == plain.accepted_steps
+    assert np.all(padded.state[:, 2] == 0.0)
+
+
+@pytest.mark.parametrize("atol", [[np.nan, 1e-6], [np.inf, np.inf], [0.0, 1e-6]])
+def test_tolerances_that_control_nothing_raise(atol):
+    with pytest.raises(ValueError, match="atol"):
+        integrate(
+            oscillator, position_event, (OMEGA, 2.0), 0.0, np.array([1.0, 0.0]), 1.0,
+            rtol=1e-6, atol=np.array(atol), sample_dt=1e-3, h_max=0.1, n_events=2,
+        )  # fmt: skip

@@ -16,6 +16,12 @@ tables of the rigid model, creepages of eqs 3.7-3.9 per contact). Balances (REP-
     I_yy Omega_dot = sum M_spin - B_Omega Omega                                         (3.21)
     m_r,y (y_r,i_ddot + y_track_ddot) = -k_r,y y_r,i - b_r,y y_r,i_dot - F_y,i   (rail i lateral)
     m_r,z z_r,i_ddot = -k_r,z z_r,i - b_r,z z_r,i_dot - F_z,i                    (rail i vertical)
+    m_u (y_ddot + u_i_ddot) = F_y,i - k_u u_i - b_u u_i_dot           (tread i, when k_u > 0)
+
+With a series lateral compliance (``wheel_lateral_stiffness_npm`` k_u > 0) each wheel's tread is a
+mass m_u at y + u_i on a spring and damper to the wheelset: its contacts see the tread's lateral
+position, and ``sum F_y`` above becomes ``sum (k_u u_i + b_u u_i_dot)``; the contacts' moments act
+on the wheelset as before. Without it (k_u = 0) the u states stay zero and take no part.
 
 ``F_z0`` is the axle load set through the linkage (the rig's 44 N), independent of the moving
 mass m_w, and ``z_0`` the static z of the centred wheelset (the suspension's spring carries
@@ -66,7 +72,8 @@ from wheelclimb_sim.dynamics.outcomes import (
 S_Z, S_VZ, S_ROLL, S_VROLL = 7, 8, 9, 10
 S_YR0, S_VYR0, S_YR1, S_VYR1 = 11, 12, 13, 14
 S_ZR0, S_VZR0, S_ZR1, S_VZR1 = 15, 16, 17, 18
-N_STATE = 19
+S_U0, S_VU0, S_U1, S_VU1 = 19, 20, 21, 22
+N_STATE = 23
 STATE_NAMES = (
     *eom.STATE_NAMES,
     "wheelset_vertical_displacement_m",
@@ -81,15 +88,19 @@ STATE_NAMES = (
     "rail_left_vertical_velocity_mps",
     "rail_right_vertical_displacement_m",
     "rail_right_vertical_velocity_mps",
+    "tread_left_lateral_deflection_m",
+    "tread_left_lateral_deflection_rate_mps",
+    "tread_right_lateral_deflection_m",
+    "tread_right_lateral_deflection_rate_mps",
 )
 
 # Parameters beyond the rigid model's vector (eom.P_*; simulate.model_parameters fills both).
 (
     P_RAIL_MY, P_RAIL_KY, P_RAIL_BY, P_RAIL_MZ, P_RAIL_KZ, P_RAIL_BZ, P_ESTAR, P_ALPHA,
     P_HOLD_Y, P_HOLD_SIGN, P_HOLD_K, P_HOLD_B, P_MAXANG_WHEEL_Y, P_TIP_WHEEL_Y, P_STOP,
-    P_LOAD_HEIGHT,
-) = range(eom.N_PARAMS, eom.N_PARAMS + 16)  # fmt: skip
-N_PARAMS = eom.N_PARAMS + 16
+    P_LOAD_HEIGHT, P_WHEEL_K, P_WHEEL_B, P_WHEEL_M,
+) = range(eom.N_PARAMS, eom.N_PARAMS + 19)  # fmt: skip
+N_PARAMS = eom.N_PARAMS + 19
 
 # The rigid model's truth channels (per-wheel totals: normal force the sum over branches,
 # contact angle, radius and creepages weighted by normal force), then the branches' own.
@@ -175,16 +186,20 @@ def evaluate(t, x, args, dxdt, out):
     lat_side = scratch[52:54]
     for k in range(46, 54):
         scratch[k] = 0.0
+    compliant = p[P_WHEEL_K] > 0.0  # the treads on their series springs (else: rigid, u = 0)
     for side in range(2):
         sign = 1.0 - 2.0 * side
         row = work[side]
         y_rel = y - track_y - x[S_YR0 + 2 * side]
+        vy_rel = vy - track_vy - x[S_VYR0 + 2 * side]
+        if compliant:
+            y_rel += x[S_U0 + 2 * side]
+            vy_rel += x[S_VU0 + 2 * side]
         evaluate_branches(table, ty0, tdy, tr0, tdr, twy, twa, tws, side, y_rel, roll, row)
         shift = z - x[S_ZR0 + 2 * side]
         overlap[2 * side + 0], overlap[2 * side + 1] = branch_penetrations(
             row[_GAP], row[N_BRANCH_FIELDS + _GAP], row[SADDLE_COLUMN], shift
         )
-        vy_rel = vy - track_vy - x[S_VYR0 + 2 * side]
         vz_rel = vz - x[S_VZR0 + 2 * side]
         wheel_y[side] = row[N_BRANCH_FIELDS + _WHEEL_Y]
         for branch in range(2):
@@ -267,7 +282,14 @@ def evaluate(t, x, args, dxdt, out):
             )
     mass = p[eom.P_MASS]
     lateral_load = f_sy + p[eom.P_WHEELSET_SHARE] * applied
-    ay = (force_y[0] + force_y[1] + lateral_load + stop) / mass
+    # The contacts' lateral forces reach the wheelset directly, or through the treads' springs.
+    wheel_y_force = force_y[0] + force_y[1]
+    if compliant:
+        wheel_y_force = 0.0
+        for side in range(2):
+            k = S_U0 + 2 * side
+            wheel_y_force += p[P_WHEEL_K] * x[k] + p[P_WHEEL_B] * x[k + 1]
+    ay = (wheel_y_force + lateral_load + stop) / mass
     spring = p[eom.P_KZ] * (z - p[eom.P_Z0])  # P_Z0: static z of the centred wheelset
     az = (force_z[0] + force_z[1] - p[eom.P_FZ0] - spring - p[eom.P_BZ] * vz) / mass
     aroll = (
@@ -304,6 +326,14 @@ def evaluate(t, x, args, dxdt, out):
         dxdt[k + 1] = (-p[P_RAIL_KZ] * x[k] - p[P_RAIL_BZ] * x[k + 1] - force_z[side]) / p[
             P_RAIL_MZ
         ]
+        # Tread i at y + u_i: m_u (y_ddot + u_ddot) = F_y,i - k_u u_i - b_u u_dot_i.
+        k = S_U0 + 2 * side
+        dxdt[k] = 0.0
+        dxdt[k + 1] = 0.0
+        if compliant:
+            dxdt[k] = x[k + 1]
+            plate = p[P_WHEEL_K] * x[k] + p[P_WHEEL_B] * x[k + 1]
+            dxdt[k + 1] = (force_y[side] - plate) / p[P_WHEEL_M] - ay
     # Events (outcomes.py) of this (t, x): flange overlap, past the flange's maximum-angle point
     # while touching it, flange tip or stop displacement, wheel touching its rail.
     memory[M_TIME] = t

@@ -51,6 +51,11 @@ _VELOCITIES = (
     eom.S_VY, eom.S_PSIDOT, eom.S_VYT, eq.S_VZ, eq.S_VROLL, eq.S_VYR0, eq.S_VYR1, eq.S_VZR0,
     eq.S_VZR1,
 )  # fmt: skip
+# With a series lateral compliance (wheel_lateral_stiffness_npm > 0) the treads' deflections are
+# unknowns too, fixed by the treads' lateral balances.
+_TREAD_FREE = (eq.S_U0, eq.S_U1)
+_TREAD_BALANCE = (eq.S_VU0, eq.S_VU1)
+_TREAD_VELOCITIES = (eq.S_VU0, eq.S_VU1)
 UNLOADED_FRACTION = 1e-3  # a contact below 0.1 % of the axle load counts as unloaded
 
 
@@ -112,24 +117,28 @@ class _Balance:
         p = self.p
         length = 0.05 * params.stop_lateral_displacement_m  # 1 mm full scale, 0.2 mm rig
         half_gauge = 0.5 * builtin_branches(params.profile_pair).pair.gauge_m
+        tread = params.wheel_lateral_stiffness_npm > 0.0
+        self.free = list(_FREE + (_TREAD_FREE if tread else ()))
+        self.balance = list(_BALANCE + (_TREAD_BALANCE if tread else ()))
         self.scales = np.array(
-            [length, 1e-3 * x0[eom.S_OMEGA], length, length, length / half_gauge] + [length] * 4
+            [length, 1e-3 * x0[eom.S_OMEGA], length, length, length / half_gauge]
+            + [length] * (4 + (2 if tread else 0))
         )
         omega_lever = p[eom.P_V] / x0[eom.S_OMEGA]  # the rolling radius
         self.weights = (
             np.array(
                 [p[eom.P_MASS], p[eom.P_IYY] / omega_lever, p[eom.P_TRUCK_MASS], p[eom.P_MASS],
                  p[eom.P_IXX] / half_gauge, p[eq.P_RAIL_MY], p[eq.P_RAIL_MY], p[eq.P_RAIL_MZ],
-                 p[eq.P_RAIL_MZ]]
+                 p[eq.P_RAIL_MZ]] + ([p[eq.P_WHEEL_M]] * 2 if tread else [])
             )
             / self.fz0
         )  # fmt: skip
-        self.origin = x0[list(_FREE)].copy()
+        self.origin = x0[self.free].copy()
         self.dxdt = np.empty(eq.N_STATE)
         self.out = np.empty(eq.N_OUTPUTS)
 
     def state(self, w: np.ndarray) -> np.ndarray:
-        self.x[list(_FREE)] = self.origin + w[:-1] * self.scales
+        self.x[self.free] = self.origin + w[:-1] * self.scales
         self.p[eom.P_FORCE_BASE] = self.toward * w[-1] * self.fz0
         return self.x
 
@@ -137,7 +146,7 @@ class _Balance:
         eq.evaluate(0.0, self.state(w), self.args, self.dxdt, self.out)
         if not np.all(np.isfinite(self.dxdt)):
             raise _NotFiniteError("the static balance is not finite at the state")
-        return self.weights * self.dxdt[list(_BALANCE)]
+        return self.weights * self.dxdt[self.balance]
 
     def jacobian(self, w: np.ndarray, g: np.ndarray) -> np.ndarray:
         jac = np.empty((g.size, w.size))
@@ -276,7 +285,7 @@ def elastic_limit(
     args = (args[0].copy(), args[1].copy(), *args[2:])
     side = 1 if climbing_side == "right" else 0
     balance = _Balance(args, x0, params, side)
-    n = len(_FREE) + 1
+    n = len(balance.free) + 1
     w = np.zeros(n)
     fixed = np.zeros(n)
     fixed[-1] = 1.0
@@ -345,7 +354,7 @@ def _settled(scenario: Scenario, params: ParameterSet) -> np.ndarray:
         raise ValueError(f"the {SETTLE_S:g} s settle run without force {why}: no equilibrium to "
                          "start the path from")  # fmt: skip
     x0 = run.state[-1].copy()
-    x0[list(_VELOCITIES)] = 0.0
+    x0[list(_VELOCITIES + _TREAD_VELOCITIES)] = 0.0
     return x0
 
 

@@ -77,6 +77,9 @@ def parameters(rigid_p: np.ndarray, scenario, params: ParameterSet, model: Elast
     p[eq.P_TIP_WHEEL_Y] = model.branches.flange_tip_wheel_y_m + _TIP_REACHED_M
     p[eq.P_STOP] = params.stop_lateral_displacement_m
     p[eq.P_LOAD_HEIGHT] = params.lateral_load_height_m
+    p[eq.P_WHEEL_K] = params.wheel_lateral_stiffness_npm
+    p[eq.P_WHEEL_B] = params.wheel_lateral_damping_nspm
+    p[eq.P_WHEEL_M] = params.wheel_tread_mass_kg
     p[eom.P_Z0] = _centred_static_z(p, model)
     return p
 
@@ -105,7 +108,7 @@ _FREE = (eq.S_Z, eq.S_ROLL, eq.S_YR0, eq.S_YR1, eq.S_ZR0, eq.S_ZR1)
 def initial_state(
     rigid_x0: np.ndarray, args: tuple, rigid_z_m: float, rigid_roll_rad: float
 ) -> np.ndarray:
-    """WHSET's initial state with z, roll and the rails' deflections in static equilibrium.
+    """WHSET's initial state with z, roll, the rails' (and treads') deflections in equilibrium.
 
     The vertical, roll and rail balances at rest (velocities zero) are solved by Powell's hybrid
     method on the compiled right-hand side, from the rigid contact's z and roll at the initial
@@ -122,18 +125,27 @@ def initial_state(
     hertz = (wheel / (p[eq.P_ESTAR] * row[BRANCH_INDEX["hertz_stiffness_per_pa"]])) ** (2.0 / 3.0)
     lateral = 0.1 * wheel / p[eq.P_RAIL_KY]  # tread contact: creep and N sin(delta) only
     z_guess = rigid_z_m + rail_z - hertz
-    scales = np.array([abs(z_guess), 1e-4, lateral, lateral, abs(rail_z), abs(rail_z)])
-    guess = np.array([z_guess, rigid_roll_rad, 0.0, 0.0, rail_z, rail_z]) / scales
+    free = list(_FREE)
+    scales = [abs(z_guess), 1e-4, lateral, lateral, abs(rail_z), abs(rail_z)]
+    guess = [z_guess, rigid_roll_rad, 0.0, 0.0, rail_z, rail_z]
+    masses = [p[eom.P_MASS], p[eom.P_IXX]] + [p[eq.P_RAIL_MY]] * 2 + [p[eq.P_RAIL_MZ]] * 2
+    tread = p[eq.P_WHEEL_K] > 0.0
+    if tread:  # the treads' deflections balance their contacts' lateral forces at rest
+        free += [eq.S_U0, eq.S_U1]
+        scales += [0.1 * wheel / p[eq.P_WHEEL_K]] * 2
+        guess += [0.0, 0.0]
+        masses += [p[eq.P_WHEEL_M]] * 2
+    scales, weights = np.array(scales), np.array(masses) / wheel
+    guess = np.array(guess) / scales
     dxdt = np.empty(eq.N_STATE)
-    weights = np.array(
-        [p[eom.P_MASS], p[eom.P_IXX], p[eq.P_RAIL_MY], p[eq.P_RAIL_MY], p[eq.P_RAIL_MZ],
-         p[eq.P_RAIL_MZ]]
-    ) / wheel  # fmt: skip
 
     def residual(u: np.ndarray) -> np.ndarray:
-        x[list(_FREE)] = u * scales
+        x[free] = u * scales
         eq.evaluate(0.0, x, args, dxdt, np.empty(0))
-        return weights * dxdt[[k + 1 for k in _FREE]]
+        balance = dxdt[[k + 1 for k in free]]
+        if tread:  # a tread's own balance, without the wheelset's (unbalanced) lateral motion
+            balance[-2:] += dxdt[eom.S_VY]
+        return weights * balance
 
     solution = root(residual, guess, method="hybr", options={"xtol": 1e-12})
     # The residual decides: hybr may stop short of its xtol ("not making good progress") at a
@@ -143,7 +155,7 @@ def initial_state(
             f"no static equilibrium of the elastic contact: {solution.message} "
             f"(residual {residual(solution.x)})"
         )
-    x[list(_FREE)] = solution.x * scales
+    x[free] = solution.x * scales
     args[1][2, eq.M_TIME] = np.nan
     return x
 
@@ -152,11 +164,15 @@ def absolute_tolerances(rigid_atol: np.ndarray, rtol: float, params: ParameterSe
     """Rigid tolerances, then the added states': displacements scaled by a tenth of the flange
     clearance (rig: 0.2 mm, so rtol 1e-6 holds the ~13 um static overlap to ~2e-5), velocities
     by that over 1 ms (the contact modes' time scale). Tighter scales change the peak lateral
-    displacement by < 1e-6 relative and cost 25 % more steps (docs/dynamics.md)."""
+    displacement by < 1e-6 relative and cost 25 % more steps (docs/dynamics.md). The treads'
+    deflections are scaled as the rails'; without a series compliance they are held at zero and
+    left out of the error norm (infinite tolerance, integrator.py)."""
     clearance = rigid_atol[eom.S_Y] / rtol
     length = 0.1 * clearance
     roll = length / (0.5 * _gauge(params))
-    scale = np.array([length, 1e3 * length, roll, 1e3 * roll] + [length, 1e3 * length] * 4)
+    scale = np.array([length, 1e3 * length, roll, 1e3 * roll] + [length, 1e3 * length] * 6)
+    if params.wheel_lateral_stiffness_npm <= 0.0:
+        scale[-4:] = np.inf
     return np.concatenate([rigid_atol, rtol * scale])
 
 

@@ -6,7 +6,9 @@ library, with a fixed error bound per step. Here the analogue is the Dormand-Pri
 extension, compiled with numba:
 
 - local error control on the embedded 4th-order solution, mixed norm
-  ``sqrt(mean((err_i / (atol_i + rtol max(|x0_i|, |x1_i|)))**2)) <= 1``, step factor
+  ``sqrt(mean((err_i / (atol_i + rtol max(|x0_i|, |x1_i|)))**2)) <= 1`` over the components
+  with a finite ``atol`` (an infinite one marks a state held constant: not error-controlled),
+  step factor
   ``0.9 err**-0.2`` limited to [0.2, 5]; deterministic (no randomness, no wall-clock logic);
 - the solution is sampled on a uniform time grid from the dense output (no step-size clipping for
   output, so the samples do not perturb the error control);
@@ -103,6 +105,10 @@ def _dopri5(
     crossing_event = np.empty(max_crossings, dtype=np.int64)
     crossing_dir = np.empty(max_crossings, dtype=np.int64)
     n_cross = 0
+    n_controlled = 0
+    for i in range(n):
+        if np.isfinite(atol[i]):
+            n_controlled += 1
     k1 = np.empty(n)
     k2 = np.empty(n)
     k3 = np.empty(n)
@@ -177,7 +183,7 @@ def _dopri5(
             err += (e / scale) ** 2
             if not np.isfinite(x1[i]) or not np.isfinite(k7[i]):
                 finite = False
-        err = np.sqrt(err / n)
+        err = np.sqrt(err / n_controlled)
         if not finite:
             if h <= _H_MIN * 10.0:
                 status = STATUS_NONFINITE
@@ -296,8 +302,11 @@ def check_settings(
     """Raise ValueError for tolerances or times that cannot give a meaningful integration."""
     if not (np.isfinite(rtol) and 1e-13 <= rtol < 1.0):
         raise ValueError(f"rtol must be in [1e-13, 1), got {rtol}")
-    if not np.all(np.isfinite(atol)) or np.any(atol <= 0.0):
-        raise ValueError("atol must be finite and positive for every state component")
+    if np.any(np.isnan(atol)) or np.any(atol <= 0.0) or not np.any(np.isfinite(atol)):
+        raise ValueError(
+            "atol must be positive for every state component (infinite: not controlled) and "
+            "finite for at least one"
+        )
     if not (np.isfinite(t0) and np.isfinite(t_end) and t_end > t0):
         raise ValueError(f"need finite times with t_end > t0, got t0={t0}, t_end={t_end}")
     if not (np.isfinite(sample_dt) and 0.0 < sample_dt <= t_end - t0):

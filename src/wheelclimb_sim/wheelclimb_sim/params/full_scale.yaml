@@ -62,3 +62,7 @@ hold_stop_stiffness_npm: 0.0        # no stop: the full-scale runs start centred
 hold_stop_damping_nspm: 0.0         # no stop (above)
 lateral_load_height_m: 0.0          # eq 3.25 (r-bar F_SY): the primary suspension acts at the
                                     # journals, on the axle's centre line (3.1.4, Fig. 3.4)
+wheel_lateral_stiffness_npm: 0.0    # none: the tread moves with the wheelset (the nominal model,
+                                    # issue 11); identification bounds in docs/parameters.md
+wheel_lateral_damping_nspm: 0.0     # none (above)
+wheel_tread_mass_kg: 100.0         # the tread's share of the wheel (unused without the spring)
