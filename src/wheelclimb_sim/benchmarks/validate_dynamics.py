@@ -20,15 +20,9 @@ import numpy as np
 from wheelclimb_sim.dynamics.elastic_limit import elastic_limit, ramp_departure_index
 from wheelclimb_sim.dynamics.excitation import misalignment_bump, process_b_test, ramp, step
 from wheelclimb_sim.dynamics.simulate import Scenario, simulate, simulate_ensemble
+from wheelclimb_sim.identification.measure import held_step_run, rig_rows
 from wheelclimb_sim.parameters import load_parameters
 from wheelclimb_sim.rig.measurement_chain import PHASE_ONE, PHASE_TWO, chain_from_parameters
-from wheelclimb_sim.rig.samples import (
-    INTEGRATED_CHANNELS,
-    N_MEASURED,
-    RigSampler,
-    rig_geometry,
-    run_truth,
-)
 from wheelclimb_sim.rig.summary import flange_contact_pause_s, pulse_duration_s, summarize
 
 from wheelclimb_sim import quasisteady
@@ -100,26 +94,6 @@ def full_scale() -> None:
             f"rigid 30 kN, {name}: outcome {other.outcome.outcome}, max|y| change "
             f"{100 * change:+.3f} %, peak N change {100 * nchange:+.2f} %"
         )
-
-
-def rig_rows(run, params, chain_kwargs):
-    """A right-climbing run's sample rows (rig/samples.py COLUMNS) through the given chain."""
-    chain = chain_from_parameters(
-        params, N_MEASURED, **chain_kwargs, integrated_channels=INTEGRATED_CHANNELS
-    )
-    sampler = RigSampler(params, rig_geometry(run, params), "right", chain=chain)
-    return sampler.push(run.time_s, run_truth(run))
-
-
-def held_step_run(params, force_n: float, contact: str, duration_s: float = 1.0):
-    """Report 3.4.2's derailing input: the actuator opened and held (a step through its lag),
-    the wheelset released from the stop near the left rail, 0 deg, Process B."""
-    test = process_b_test(params, force_n, duration_s)
-    return simulate(
-        Scenario(force=test.force, duration_s=duration_s, process="B", contact_model=contact,
-                 initial_lateral_m=test.initial_lateral_offset_m, sample_rate_hz=4000.0),
-        params,
-    )  # fmt: skip
 
 
 def derailing_step_n(params, contact: str, low_n: float = 10.0, tolerance_n: float = 0.5):

@@ -18,7 +18,7 @@ from pathlib import Path
 import yaml
 
 PARAMS_DIR = Path(__file__).resolve().parent / "params"
-BUILTIN_NAMES = ("full_scale", "scale_rig")
+BUILTIN_NAMES = ("full_scale", "scale_rig", "scale_rig_fit_342")  # the last: identification.md
 
 
 @dataclass(frozen=True)
@@ -229,7 +229,7 @@ def _builtin_path(name: str) -> Path:
 
 
 def load_parameters(name_or_path: str | Path) -> ParameterSet:
-    """The parameter set named ``full_scale``/``scale_rig``, or read from a YAML file path.
+    """The built-in parameter set of that name (BUILTIN_NAMES), or read from a YAML file path.
 
     The YAML mapping must hold every field of :class:`ParameterSet` and nothing else.
     """

@@ -65,4 +65,4 @@ lateral_load_height_m: 0.0          # eq 3.25 (r-bar F_SY): the primary suspensi
 wheel_lateral_stiffness_npm: 0.0    # none: the tread moves with the wheelset (the nominal model,
                                     # issue 11); identification bounds in docs/parameters.md
 wheel_lateral_damping_nspm: 0.0     # none (above)
-wheel_tread_mass_kg: 100.0         # the tread's share of the wheel (unused without the spring)
+wheel_tread_mass_kg: 100.0          # the tread's share of the wheel (unused without the spring)

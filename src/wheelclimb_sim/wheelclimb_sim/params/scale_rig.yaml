@@ -75,4 +75,4 @@ lateral_load_height_m: -0.0914      # App. B: the linkage reaches the wheelset t
 wheel_lateral_stiffness_npm: 0.0    # none: the tread moves with the wheelset (the nominal model,
                                     # issue 11); identification bounds in docs/parameters.md
 wheel_lateral_damping_nspm: 0.0     # none (above)
-wheel_tread_mass_kg: 0.2           # the tread's share of the wheel (unused without the spring)
+wheel_tread_mass_kg: 0.2            # the tread's share of the wheel (unused without the spring)
