@@ -15,6 +15,7 @@ from wheelclimb_sim.cli import main
 from wheelclimb_sim.cli.simulate import SUMMARY_ORDER
 from wheelclimb_sim.contact import DEFAULT_CONTACT_MODEL
 from wheelclimb_sim.dynamics.outcomes import OUTCOMES
+from wheelclimb_sim.identification.family import FAMILY
 from wheelclimb_sim.parameters import load_parameters
 from wheelclimb_sim.quasisteady import derailment_limit, model_from_parameters
 from wheelclimb_sim.rig.recording import FORCES_TOPIC, IMU_TOPIC, STATE_TOPIC, read_csv
@@ -162,3 +163,26 @@ def test_json_names_the_contact_model_and_its_numerics(capsys: pytest.CaptureFix
 def test_bad_contact_step_scale_is_a_clear_error(capsys: pytest.CaptureFixture[str]) -> None:
     assert main([*RIG_RUN, "--contact-step-scale", "0"]) != 0
     assert "contact_step_scale" in capsys.readouterr().err
+
+
+def test_family_runs_every_member(capsys: pytest.CaptureFixture[str]) -> None:
+    # One JSON line per member of identification/family.py, each on its own set and contact.
+    argv = [*RIG_RUN, "--family", "--json", "--no-quasisteady"]
+    assert main(argv) == 0
+    lines = [json.loads(line) for line in capsys.readouterr().out.splitlines()]
+    assert [line["member"] for line in lines] == [member.name for member in FAMILY]
+    for line, member in zip(lines, FAMILY, strict=True):
+        assert line["contact_model"] == member.contact_model
+        assert line["parameter_set"] == load_parameters(member.params).name
+        assert line["outcome"] in OUTCOMES
+    # The members differ: the identified rig's series compliance softens the flange impact.
+    by_name = {line["member"]: line for line in lines}
+    assert (
+        by_name["fit_342"]["peak_lateral_force_n"]
+        < by_name["nominal_elastic"]["peak_lateral_force_n"]
+    )
+
+
+def test_family_refuses_recordings(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    assert main([*RIG_RUN, "--family", "--csv", str(tmp_path / "run.csv")]) == 2
+    assert "--family writes no recordings" in capsys.readouterr().err

@@ -1,10 +1,13 @@
-"""Identification targets and unknowns: residual scaling, the two lists kept apart, bounds."""
+"""Identification targets, unknowns and family: residual scaling, the two lists kept apart,
+bounds, members."""
 
 import math
 
 import numpy as np
 import pytest
+from wheelclimb_sim.contact import CONTACT_MODELS
 from wheelclimb_sim.identification import unknowns as unk
+from wheelclimb_sim.identification.family import FAMILY
 from wheelclimb_sim.identification.targets import (
     HELD_OUT_CLAIMS,
     IDENTIFICATION_TARGETS,
@@ -12,7 +15,7 @@ from wheelclimb_sim.identification.targets import (
     TARGET_KEYS,
     scaled_residuals,
 )
-from wheelclimb_sim.parameters import load_parameters
+from wheelclimb_sim.parameters import BUILTIN_NAMES, load_parameters
 
 REPORT = {t.key: t.report for t in IDENTIFICATION_TARGETS}
 
@@ -78,3 +81,11 @@ def test_a_vector_outside_its_bounds_is_refused():
         unk.values(vector)
     with pytest.raises(ValueError, match="coordinates"):
         unk.values(vector[:-1])
+
+
+def test_every_family_member_is_a_built_in_set_and_contact_model():
+    assert len({member.name for member in FAMILY}) == len(FAMILY)
+    for member in FAMILY:
+        assert member.params in BUILTIN_NAMES
+        assert member.contact_model in CONTACT_MODELS
+        assert member.provenance

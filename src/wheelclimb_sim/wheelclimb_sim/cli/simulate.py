@@ -11,6 +11,7 @@ from pathlib import Path
 
 from wheelclimb_sim.contact import CONTACT_MODELS, DEFAULT_CONTACT_MODEL
 from wheelclimb_sim.dynamics.simulate import DEFAULT_RTOL
+from wheelclimb_sim.identification.family import FAMILY
 from wheelclimb_sim.parameters import load_parameters
 from wheelclimb_sim.quasisteady import (
     angle_of_attack_rad,
@@ -119,6 +120,11 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument("--csv", type=Path, help="write the samples as CSV")
     parser.add_argument("--plot", type=Path, help="write the time histories as PNG")
     parser.add_argument("--json", action="store_true", help="print one JSON object")
+    parser.add_argument(
+        "--family", action="store_true",
+        help="run the scenario on every member of the family of rigs (identification/family.py; "
+        "--params and --contact-model are the members'): one summary per member, no recordings",
+    )  # fmt: skip
     parser.set_defaults(func=run)
 
 
@@ -165,12 +171,53 @@ def _refuse_existing(*paths: Path | None) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    if args.family:
+        return _run_family(args)
     _refuse_existing(args.out, args.csv)
-    params = load_parameters(args.params)
+    summary, rows, result, side, limit = _summary(
+        args, load_parameters(args.params), args.contact_model
+    )
+    _record(args, rows, summary, result, side, limit)
+    if args.json:
+        print(json.dumps(summary))
+    else:
+        for key, value in summary.items():
+            print(f"{key:36s} {value if value is not None else '-'}")
+    return 0
+
+
+def _run_family(args: argparse.Namespace) -> int:
+    """The scenario on every family member: one JSON object per line, or one row each."""
+    if any(path is not None for path in (args.out, args.csv, args.plot)):
+        raise ValueError("--family writes no recordings: drop --out, --csv and --plot")
+    shown = ("outcome", "peak_lateral_force_n", "flange_contact_pause_ms", "peak_lateral_decel_g",
+             "peak_wheel_lv", "max_lateral_displacement_mm")  # fmt: skip
+    if not args.json:
+        print(f"{'member':16s} " + " ".join(f"{key:>{max(len(key), 13)}s}" for key in shown))
+    for member in FAMILY:
+        summary = _summary(args, load_parameters(member.params), member.contact_model)[0]
+        summary = {"member": member.name, "provenance": member.provenance} | summary
+        if args.json:
+            print(json.dumps(summary))
+        else:
+            cells = " ".join(f"{_cell(summary[key]):>{max(len(key), 13)}s}" for key in shown)
+            print(f"{member.name:16s} {cells}")
+    return 0
+
+
+def _cell(value) -> str:
+    if value is None:
+        return "-"
+    return f"{value:.4g}" if isinstance(value, float) else str(value)
+
+
+def _summary(args: argparse.Namespace, params, contact_model: str):
+    """One run of the command line's scenario on a parameter set and contact model: its summary,
+    sample rows, result, climbing side and quasisteady wheel L/V limit (None if not available)."""
     request = _request(args)
     start = time.perf_counter()
     numerics = {
-        "contact_model": args.contact_model,
+        "contact_model": contact_model,
         "rtol": args.rtol,
         "contact_step_scale": args.contact_step_scale,
     }
@@ -218,13 +265,7 @@ def run(args: argparse.Namespace) -> int:
             "range; its creep coefficients were taken at the table's edge",
             file=sys.stderr,
         )
-    _record(args, rows, summary, result, side, limit)
-    if args.json:
-        print(json.dumps(summary))
-    else:
-        for key, value in summary.items():
-            print(f"{key:36s} {value if value is not None else '-'}")
-    return 0
+    return summary, rows, result, side, limit
 
 
 def _record(args, rows, summary, result, side, limit) -> None:
