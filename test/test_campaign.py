@@ -29,7 +29,7 @@ HEARTBEAT_TIMEOUT_S = 2.0
 #: The campaign starts with the nodes: the rig's first start (its model compiled, tables built)
 #: may take a minute on a loaded machine, longer than a user's campaign waits (wait_s, 4 s).
 START_WAIT_S = 120.0
-SAMPLE_TIMEOUT_S = 1.0  # liveness.LivenessSettings: the rig's samples silent that long in a run
+SAMPLE_TIMEOUT_S = 0.75  # liveness.LivenessSettings: the rig's samples silent that long
 
 
 class Observer:
@@ -199,7 +199,7 @@ def test_its_input_stopped_mid_run(rig):
     )
     result = finish(observer, campaign)
     # Either the alarm's STALE (0.5 s after the last sample) without the result within 0.5 s,
-    # or the rig's samples silent for 1 s (liveness.LivenessSettings): both 1 s after the kill.
+    # or the rig's samples silent for 0.75 s (liveness.LivenessSettings).
     check_stopped(observer, result, killed_s, SAMPLE_TIMEOUT_S + 0.5)
     assert "STALE" in result["reason"] or "samples stopped" in result["reason"]
 

@@ -30,12 +30,12 @@ pytestmark = [
     pytest.mark.slow,
     pytest.mark.skipif(two_hosts.unavailable() is not None, reason=str(two_hosts.unavailable())),
 ]
-#: liveness.LivenessSettings: the rig's samples silent 1 s in a run; a node's status (every 1 s)
-#: silent 2 s. The campaign's loop and the observer's receipt add tens of ms at most.
-SAMPLE_TIMEOUT_S = 1.0
+#: liveness.LivenessSettings: the rig's samples silent 0.75 s in a run; a node's status (every 1 s)
+#: silent 2 s. The campaign's processing lagged up to ~0.5 s on a loaded machine (link_faults.py).
 HEARTBEAT_TIMEOUT_S = 2.0
 LINK_DOWN_S = 2.0
 LOOP_S = 0.5  # the campaign's loop, its status over loopback, and a loaded machine
+LINK_DOWN_BOUND_S = 1.5  # issue 20's target for the link down mid-run (two_hosts.md)
 #: +1 deg, 2 mm over 1 m: a campaign that steps up at 2 m/s and stops at 3 (17 Dec figures).
 DECIDING = ("--speeds-mps", "2", "3", "--yaw-deg", "1", "--misalignment-mm", "2")
 
@@ -87,6 +87,24 @@ def decisions(out) -> list[tuple[float, str, list[str], int]]:
              len(d["peaks"])) for d in report["details"]]  # fmt: skip
 
 
+def test_with_no_rig_the_campaign_gives_up_within_10_s_naming_the_service(pair, executable,
+                                                                          tmp_path):  # fmt: skip
+    """First, before the train side starts: nothing across the link. Issue 21: nonzero exit
+    within 10 s of the command (the interpreter's start included), one line naming the service."""
+    hosts, _ = pair
+    start_s = time.monotonic()
+    command = [executable("wheelclimb_campaign", "wheelclimb-campaign"), "run",
+               "--speeds-mps", "2", "--out", tmp_path / "c"]  # fmt: skip
+    process, output = hosts.start("car", command)
+    assert process.wait(timeout=30) == 2
+    elapsed_s = time.monotonic() - start_s
+    time.sleep(0.1)  # the reader's last line
+    last = output.lines[-1][1]
+    assert last == ("wheelclimb-campaign run: error: gave up after 4 s: no /wheelclimb/start_run "
+                    "service (is rig_node running?)"), output.text()  # fmt: skip
+    assert elapsed_s < 10.0, elapsed_s
+
+
 def test_a_campaign_across_the_link_decides_as_on_one_host(pair, train, observer, executable,
                                                            tmp_path):  # fmt: skip
     hosts, _ = pair
@@ -115,7 +133,7 @@ def test_link_down_mid_run_stops_fail_safe_and_the_train_records_every_sample(
     time.sleep(0.3)  # samples flowing
     down_s = link_down(hosts, LINK_DOWN_S)
     stop = stopped_fail_safe(observer, since, process, output)
-    assert 0.0 < stop["t"] - down_s <= SAMPLE_TIMEOUT_S + LOOP_S, (stop, down_s)
+    assert 0.0 < stop["t"] - down_s <= LINK_DOWN_BOUND_S, (stop, down_s)
     assert train.rig_out.wait_for("run linkmid-01-2mps", 10.0), train.rig_out.text()
     ctrl_c(recorder)
     with Reader(bag) as reader:

@@ -24,6 +24,7 @@ from pathlib import Path
 QUIET = ("--speeds-mps", "2", "3", "4", "--yaw-deg", "0", "--misalignment-mm", "2")
 START_WAIT_S = "120"  # a campaign may start while the rig still compiles its model
 RIG_RUN = re.compile(r"run (\S+?):? .*?(\d+) of (\d+) samples published")
+NETNS_WAIT_S = 5.0
 PREFIX = "wheelclimb-"  # namespace names: wheelclimb-<pid>-<hex>-train / -car
 ADDRESSES = {"train": "10.203.20.1", "car": "10.203.20.2"}  # a /30 inside the namespaces only
 OBSERVER = Path(__file__).with_name("two_hosts_observer.py")
@@ -118,7 +119,7 @@ class HostPair:
         """Discovery limited to the link: loopback, and the other end as a static peer."""
         peer = next(address for s, address in ADDRESSES.items() if s != side)
         env = dict(self.base_env, ROS_AUTOMATIC_DISCOVERY_RANGE="LOCALHOST")
-        env.update(ROS_STATIC_PEERS=peer, PYTHONUNBUFFERED="1")
+        env.update(ROS_STATIC_PEERS=peer, PYTHONUNBUFFERED="1", RCUTILS_LOGGING_BUFFERED_STREAM="0")
         return env
 
     def start(self, side: str, command: list, **env: str) -> tuple[subprocess.Popen, Output]:
@@ -132,6 +133,9 @@ class HostPair:
             text=True,
         )
         self.processes.append(process)
+        deadline = time.monotonic() + NETNS_WAIT_S  # `ip` enters the namespace, then execs
+        while self.in_host_namespace() and time.monotonic() < deadline:
+            time.sleep(0.001)
         return process, Output(process)
 
     def observe(self) -> tuple[subprocess.Popen, Output]:

@@ -34,8 +34,8 @@ from rosbags.rosbag2 import Reader  # noqa: E402
 LINK_DOWN_S = 2.0
 #: (fault, bound [s] from the fault to the stop, where it comes from)
 BOUNDS = {
-    "link down mid-run": (1.5, "the rig's samples silent 1 s in a run, the loop's 0.5 s"),
-    "rig killed during a run": (5.0, "issue 21; the samples silent 1 s"),
+    "link down mid-run": (1.5, "the rig's samples silent 0.75 s in a run, the loop's"),
+    "rig killed during a run": (5.0, "issue 21; the samples silent 0.75 s"),
     "rig killed between runs": (5.0, "issue 21; the rig's status silent 2 s"),
 }
 

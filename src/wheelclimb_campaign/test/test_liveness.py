@@ -1,7 +1,7 @@
 """What tells the campaign the train side is gone, and how soon (issue 21.2, issue 20.4).
 
 Times are the watch's monotonic wall time [s]; the bounds are LivenessSettings' defaults:
-heartbeats (sent every 1 s) silent 2 s, the rig's samples (400 Hz) silent 1 s within a run,
+heartbeats (sent every 1 s) silent 2 s, the rig's samples (400 Hz) silent 0.75 s within a run,
 the first sample due 5 s after StartRun.
 """
 
@@ -97,8 +97,8 @@ def test_samples_stopping_in_a_run_are_lost_after_the_sample_timeout() -> None:
         live.sample(t_s)
         live.heartbeat(DIAGNOSTICS_STATUS, "", t_s)
         live.heartbeat(RIG_STATUS, "running c-01", t_s)
-    assert live.lost(1.205) is None  # 1.0 s gap: still within the bound
-    assert live.lost(1.21).startswith("the rig's samples stopped 1.00 s ago")
+    assert live.lost(0.955) is None  # a 0.75 s gap: still within the bound
+    assert live.lost(0.96).startswith("the rig's samples stopped 0.76 s ago")
     live.run_ended()  # the result came: the silence is the run's end
     assert live.lost(1.3) is None
 

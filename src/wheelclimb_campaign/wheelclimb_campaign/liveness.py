@@ -31,7 +31,7 @@ class LivenessSettings:
     StartRun to the run's first sample (the rig simulates the run first). All wall time [s]."""
 
     heartbeat_timeout_s: float = 2.0
-    sample_timeout_s: float = 1.0
+    sample_timeout_s: float = 0.75
     first_sample_timeout_s: float = 5.0
 
     def __post_init__(self) -> None:
