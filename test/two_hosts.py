@@ -195,7 +195,7 @@ class Train:
         self.hosts, self.executable = hosts, executable
         self.start_rig()
         self.start_diagnostics()
-        hosts.start("train", [executable("wheelclimb_diag", "criteria_node")])
+        self.criteria = hosts.start("train", [executable("wheelclimb_diag", "criteria_node")])[0]
 
     def start_rig(self) -> None:
         command = [self.executable("wheelclimb_sim", "rig_node"), "--ros-args",

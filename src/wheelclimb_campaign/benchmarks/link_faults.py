@@ -121,8 +121,12 @@ def main() -> int:
                 latency, reason = stop_after(observer, since, killed_s)
                 latencies[fault].append(latency)
                 print(f"{fault}, try {i + 1}: stop after {latency} s: {reason}", flush=True)
+                # A new rig's stamps start again at 0: new consumers too, or the criteria node
+                # reports time going backwards (ERROR) and stops the next try before its fault.
                 train.rig.wait()
-                train.start_rig()
+                ctrl_c(train.diagnostics)
+                ctrl_c(train.criteria)
+                train = two_hosts.Train(hosts, node_executable)
                 train.rig_out.wait_for("rig ready", 300.0)
     finally:
         hosts.remove()
@@ -133,7 +137,7 @@ def main() -> int:
     for fault, values in latencies.items():
         bound, source = BOUNDS[fault]
         known = sorted(v for v in values if v is not None)
-        within = sum(v <= bound for v in known)
+        within = sum(0.0 < v <= bound for v in known)  # not before the fault (another cause)
         spread = f"{known[len(known) // 2]:.2f}, {known[-1]:.2f}" if known else "-"
         print(f"| {fault} | {len(values)} | {within} of {len(values)} | {bound:g} | {source} | "
               f"{spread} |")  # fmt: skip
