@@ -119,6 +119,8 @@ def main() -> int:
                 killed_s = time.monotonic()
                 two_hosts.finish(process, output)
                 latency, reason = stop_after(observer, since, killed_s)
+                if latency is None:
+                    reason = output.text()[-2000:]
                 latencies[fault].append(latency)
                 print(f"{fault}, try {i + 1}: stop after {latency} s: {reason}", flush=True)
                 # A new rig's stamps start again at 0: new consumers too, or the criteria node
