@@ -34,8 +34,8 @@ from rosbags.rosbag2 import Reader  # noqa: E402
 LINK_DOWN_S = 2.0
 #: (fault, bound [s] from the fault to the stop, where it comes from)
 BOUNDS = {
-    "link down mid-run": (1.5, "the rig's samples silent 1 s in a run, the loop's 0.5 s"),
-    "rig killed during a run": (5.0, "issue 21; the samples silent 1 s"),
+    "link down mid-run": (1.5, "the rig's samples silent 0.75 s in a run, the loop's"),
+    "rig killed during a run": (5.0, "issue 21; the samples silent 0.75 s"),
     "rig killed between runs": (5.0, "issue 21; the rig's status silent 2 s"),
 }
 
@@ -119,10 +119,16 @@ def main() -> int:
                 killed_s = time.monotonic()
                 two_hosts.finish(process, output)
                 latency, reason = stop_after(observer, since, killed_s)
+                if latency is None:
+                    reason = output.text()[-2000:]
                 latencies[fault].append(latency)
                 print(f"{fault}, try {i + 1}: stop after {latency} s: {reason}", flush=True)
+                # A new rig's stamps start again at 0: new consumers too, or the criteria node
+                # reports time going backwards (ERROR) and stops the next try before its fault.
                 train.rig.wait()
-                train.start_rig()
+                ctrl_c(train.diagnostics)
+                ctrl_c(train.criteria)
+                train = two_hosts.Train(hosts, node_executable)
                 train.rig_out.wait_for("rig ready", 300.0)
     finally:
         hosts.remove()
@@ -133,7 +139,7 @@ def main() -> int:
     for fault, values in latencies.items():
         bound, source = BOUNDS[fault]
         known = sorted(v for v in values if v is not None)
-        within = sum(v <= bound for v in known)
+        within = sum(0.0 < v <= bound for v in known)  # not before the fault (another cause)
         spread = f"{known[len(known) // 2]:.2f}, {known[-1]:.2f}" if known else "-"
         print(f"| {fault} | {len(values)} | {within} of {len(values)} | {bound:g} | {source} | "
               f"{spread} |")  # fmt: skip
