@@ -199,9 +199,12 @@ def test_its_input_stopped_mid_run(rig):
     )
     result = finish(observer, campaign)
     # Either the alarm's STALE (0.5 s after the last sample) without the result within 0.5 s,
-    # or the rig's samples silent for 0.75 s (liveness.LivenessSettings).
+    # the rig's samples silent for 0.75 s, or, on a loaded machine whose last status came
+    # late, the rig's /diagnostics status silent for 2 s (liveness.LivenessSettings): whichever
+    # rule sees it first, within the bound.
     check_stopped(observer, result, killed_s, SAMPLE_TIMEOUT_S + 0.5)
-    assert "STALE" in result["reason"] or "samples stopped" in result["reason"]
+    reasons = ("STALE", "samples stopped", "rig_node silent")
+    assert any(reason in result["reason"] for reason in reasons), result["reason"]
 
 
 def test_operator_mode_steps_on_a_train_without_a_rig(ros_env, executable, tmp_path):
