@@ -6,7 +6,23 @@ import json
 
 import pytest
 from wheelclimb_diag.peak_counter import PeakCounterSettings
-from wheelclimb_view.derived import SCHEMAS, CampaignTrack, PeakMarkers, climbing_lv, rest_band
+from wheelclimb_view.derived import (
+    SCHEMAS,
+    CampaignTrack,
+    PeakMarkers,
+    climbing_lv,
+    encode,
+    rest_band,
+)
+
+
+def strict_json(data: bytes) -> dict:
+    """Parsed as a strict JSON parser (a Foxglove client's) does: NaN and Infinity refused."""
+
+    def refuse(constant: str):
+        raise ValueError(f"{constant} is not JSON")
+
+    return json.loads(data, parse_constant=refuse)
 
 
 def test_each_peak_is_marked_once_at_its_own_stamp():
@@ -81,3 +97,18 @@ def test_every_derived_field_is_in_its_schema():
     assert sorted(samples) == sorted(SCHEMAS)
     for topic, message in samples.items():
         assert set(message) == set(SCHEMAS[topic]["properties"]), topic
+
+
+def test_what_is_sent_is_strict_json_without_the_fields_that_are_not_finite():
+    nan, inf = float("nan"), float("inf")
+    # criteria_node publishes quasisteady_limit = NaN when it has no parameters
+    assert strict_json(encode(climbing_lv(0.1, 0.05, 1, nan))) == {"lv": 0.1, "wheel": "left"}
+    assert strict_json(encode(climbing_lv(nan, 0.05, 1, 1.2))) == {
+        "wheel": "left", "quasisteady_limit": 1.2}  # fmt: skip
+    marker = PeakMarkers().update([1.0], [inf])[0][1]
+    assert strict_json(encode(marker)) == {"peak": 1}
+    band = strict_json(encode(rest_band([nan], PeakCounterSettings())))
+    assert band == {"event_threshold_mps": 0.025}  # max(NaN, r_min) is NaN: no band drawn
+    course = CampaignTrack().update('{"event": "next_speed", "speed_mps": NaN, "run_id": "r"}')
+    assert strict_json(encode(course)) == {"event": "next_speed", "run": 0, "run_id": "r"}
+    assert strict_json(encode({"a": 1, "b": "x", "c": 2.5})) == {"a": 1, "b": "x", "c": 2.5}

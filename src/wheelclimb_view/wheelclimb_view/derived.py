@@ -4,12 +4,15 @@ Foxglove plots fields against log time; what the test engineer wants to see is n
 field at the right time: a counted peak belongs at its own stamp, the rest band is the peak
 counter's ``r = max(rest_fraction p1, rest_min_mps)``, the climbing wheel's L/V is one of two
 fields, and the campaign's speed, run and decision are inside JSON text. Each derived message is
-a dict (JSON, described by :data:`SCHEMAS`) with its log time [ns].
+a dict (JSON, described by :data:`SCHEMAS`) with its log time [ns], sent as :func:`encode` writes
+it: strict JSON, a field whose number is not finite left out (Foxglove's plots skip a missing
+field; NaN is not JSON and a client's parser refuses the whole message).
 """
 
 from __future__ import annotations
 
 import json
+import math
 from collections.abc import Sequence
 
 from wheelclimb_diag.peak_counter import PeakCounterSettings
@@ -36,6 +39,17 @@ SCHEMAS = {
     CAMPAIGN_TOPIC: _object(event="string", speed_mps="number", run="integer", run_id="string",
                             decision="string", reason="string"),
 }  # fmt: skip
+
+
+def encode(message: dict) -> bytes:
+    """``message`` as strict JSON (UTF-8), each field whose value is a float that is not finite
+    (NaN, +-inf) left out."""
+    kept = {
+        key: value
+        for key, value in message.items()
+        if not (isinstance(value, float) and not math.isfinite(value))
+    }
+    return json.dumps(kept, allow_nan=False).encode()
 
 
 class PeakMarkers:
@@ -73,12 +87,13 @@ def climbing_lv(
     left_lv: float, right_lv: float, climbing_wheel: int, quasisteady_limit: float | None
 ) -> dict:
     """The climbing wheel's L/V (the larger when none climbs) and the latest quasisteady limit
-    scored (omitted before the first pulse). ValueError for an unknown wheel code."""
+    scored (omitted before the first pulse, and when it is not finite: criteria_node publishes
+    NaN when it has no parameters). ValueError for an unknown wheel code."""
     if climbing_wheel not in WHEELS:
         raise ValueError(f"climbing_wheel {climbing_wheel} is not one of {sorted(WHEELS)}")
     lv = {1: left_lv, 2: right_lv}.get(climbing_wheel, max(left_lv, right_lv))
     out = {"lv": lv, "wheel": WHEELS[climbing_wheel]}
-    if quasisteady_limit is not None:
+    if quasisteady_limit is not None and math.isfinite(quasisteady_limit):
         out["quasisteady_limit"] = quasisteady_limit
     return out
 

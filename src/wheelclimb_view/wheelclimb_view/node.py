@@ -141,17 +141,17 @@ class LiveViewNode(Node):
         alarm = deserialize_message(raw, DerailmentAlarm)
         velocities = list(alarm.peak_lateral_velocity_mps)
         for t_ns, marker in self.peaks.update(list(alarm.peak_times_s), velocities):
-            self.derived[derived.PEAKS_TOPIC].log(marker, log_time=t_ns)
+            self.derived[derived.PEAKS_TOPIC].log(derived.encode(marker), log_time=t_ns)
         if alarm.state != DerailmentAlarm.STALE:
             self.band = derived.rest_band(velocities, self.rest_settings)
-            self.derived[derived.REST_BAND_TOPIC].log(self.band, log_time=log_time)
+            self.derived[derived.REST_BAND_TOPIC].log(derived.encode(self.band), log_time=log_time)
 
     def _on_forces(self, raw: bytes, log_time: int) -> None:
         forces = deserialize_message(raw, WheelRailForces)
         view = derived.climbing_lv(
             forces.left_lv, forces.right_lv, forces.climbing_wheel, self.quasisteady_limit
         )
-        self.derived[derived.CLIMBING_LV_TOPIC].log(view, log_time=log_time)
+        self.derived[derived.CLIMBING_LV_TOPIC].log(derived.encode(view), log_time=log_time)
 
     def _on_pulse(self, raw: bytes, _log_time: int) -> None:
         self.quasisteady_limit = deserialize_message(raw, PulseScore).quasisteady_limit
@@ -162,10 +162,10 @@ class LiveViewNode(Node):
         except ValueError as error:
             self.get_logger().warning(f"campaign status: {error}")
             return
-        self.derived[derived.CAMPAIGN_TOPIC].log(view, log_time=log_time)
+        self.derived[derived.CAMPAIGN_TOPIC].log(derived.encode(view), log_time=log_time)
 
     def _draw_rest_band(self) -> None:
-        self.derived[derived.REST_BAND_TOPIC].log(self.band, log_time=self._now_ns())
+        self.derived[derived.REST_BAND_TOPIC].log(derived.encode(self.band), log_time=self._now_ns())
 
     def destroy_node(self) -> None:
         self.server.stop()
