@@ -165,7 +165,9 @@ class LiveViewNode(Node):
         self.derived[derived.CAMPAIGN_TOPIC].log(derived.encode(view), log_time=log_time)
 
     def _draw_rest_band(self) -> None:
-        self.derived[derived.REST_BAND_TOPIC].log(derived.encode(self.band), log_time=self._now_ns())
+        self.derived[derived.REST_BAND_TOPIC].log(
+            derived.encode(self.band), log_time=self._now_ns()
+        )
 
     def destroy_node(self) -> None:
         self.server.stop()
