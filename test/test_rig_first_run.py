@@ -1,6 +1,6 @@
 """rig_node's first run is not published into nothing: a StartRun that arrives while nothing
-subscribes to the Imu waits (``first_run_subscriber_wait_s``) until a subscription is matched,
-and every sample of the run reaches it."""
+subscribes to the Imu and the wheel forces waits (``first_run_subscriber_wait_s``) until their
+subscriptions are matched and held, and every sample of the run reaches them."""
 
 from __future__ import annotations
 
@@ -17,6 +17,7 @@ def test_a_run_started_before_the_imu_subscription_matched_arrives_whole(executa
     from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
     from sensor_msgs.msg import Imu
 
+    from wheelclimb_msgs.msg import WheelRailForces
     from wheelclimb_msgs.srv import StartRun
 
     rig = start([executable("wheelclimb_sim", "rig_node"), "--ros-args",
@@ -36,16 +37,22 @@ def test_a_run_started_before_the_imu_subscription_matched_arrives_whole(executa
         keep_all = QoSProfile(history=HistoryPolicy.KEEP_ALL,
                               reliability=ReliabilityPolicy.RELIABLE)  # fmt: skip
         node.create_subscription(Imu, "/wheelclimb/imu", imu.append, keep_all)
+        spin_until(node, lambda: False, 0.5)
+        assert not future.done(), "published before the wheel forces had a subscriber"
+        forces: list[WheelRailForces] = []
+        node.create_subscription(WheelRailForces, "/wheelclimb/wheel_forces", forces.append,
+                                 keep_all)  # fmt: skip
         assert spin_until(node, future.done, 60.0), "start_run did not answer"
         reply = future.result()
         assert reply.success, reply.message
-        assert spin_until(node, lambda: len(imu) >= reply.samples_published, 10.0)
+        assert spin_until(node, lambda: min(len(imu), len(forces)) >= reply.samples_published, 10.0)
         spin_until(node, lambda: False, 0.3)
     finally:
         node.destroy_node()
         rclpy.try_shutdown()
         output = stop(rig)
     assert reply.samples_published > 150  # 0.5 s at the rig's 400 Hz
-    assert len(imu) == reply.samples_published
+    assert len(imu) == len(forces) == reply.samples_published
     assert imu[0].header.stamp == reply.first_sample_stamp
-    assert "first run: /wheelclimb/imu had no subscriber; 1 after waiting" in output, output
+    assert "first run: subscribers /wheelclimb/imu 1, /wheelclimb/wheel_forces 1 after" in output
+    assert "(matched and held; bound 30 s)" in output, output

@@ -34,7 +34,16 @@ def test_the_lines_name_the_wait_and_the_subscribers_reached_per_topic():
     before = waiting_line(expected, 5.0)
     assert before.startswith("bag_player: waiting up to 5 s for subscribers of /a (1), /b (2) ")
     assert "--no-wait-for-subscribers" in before and "\n" not in before
-    done = reached_line({"/a": 1, "/b": 2, "/c": 0}, expected, 1.04)
+    done = reached_line({"/a": 1, "/b": 2, "/c": 0}, expected, 1.04, settled=True)
     assert done == "bag_player: after 1.0 s, subscribers /a 1/1, /b 2/2, /c 0 (all there)"
-    short = reached_line({"/a": 0, "/b": 3}, expected, 5.0)
+    short = reached_line({"/a": 0, "/b": 3}, expected, 5.0, settled=False)
     assert short.endswith("/a 0/1, /b 3/2 (missing on /a; playing anyway)")
+
+
+def test_a_wait_that_timed_out_is_not_reported_all_there():
+    # The counts reached look complete, but they never held still before the timeout (a
+    # subscriber still being matched): the wait's result, not the counts, decides.
+    expected = {"/a": 1}
+    timed_out = reached_line({"/a": 1}, expected, 5.0, settled=False)
+    assert "all there" not in timed_out
+    assert timed_out.endswith("/a 1/1 (not all matched and held in time; playing anyway)")

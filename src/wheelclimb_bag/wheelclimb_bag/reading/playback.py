@@ -126,15 +126,22 @@ def waiting_line(expected: dict[str, int], timeout_s: float) -> str:
     )
 
 
-def reached_line(counts: dict[str, int], expected: dict[str, int], waited_s: float) -> str:
+def reached_line(
+    counts: dict[str, int], expected: dict[str, int], waited_s: float, settled: bool
+) -> str:
     """The line said after waiting: subscribers reached per played topic, and whether every
-    expected one came."""
+    expected one came and the matching ``settled`` (matched and held) before the wait ended."""
     reached = ", ".join(
         f"{topic} {n}" + (f"/{expected[topic]}" if expected.get(topic) else "")
         for topic, n in counts.items()
     )
     short = [t for t, n in expected.items() if counts.get(t, 0) < n]
-    verdict = f"missing on {', '.join(short)}; playing anyway" if short else "all there"
+    if short:
+        verdict = f"missing on {', '.join(short)}; playing anyway"
+    elif not settled:
+        verdict = "not all matched and held in time; playing anyway"
+    else:
+        verdict = "all there"
     return f"bag_player: after {waited_s:.1f} s, subscribers {reached} ({verdict})"
 
 

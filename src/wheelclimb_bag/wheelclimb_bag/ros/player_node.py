@@ -27,6 +27,7 @@ from rcl_interfaces.msg import ParameterDescriptor
 from rclpy.node import Node
 from rosgraph_msgs.msg import Clock
 from std_srvs.srv import Trigger
+from wheelclimb_sim.matching import matched_counts, wait_matched_and_held
 
 from wheelclimb_bag.reading.playback import (
     NS,
@@ -184,29 +185,25 @@ class BagPlayerNode(Node):
     def matched(self, minimum: dict[str, int]) -> tuple[int, ...] | None:
         """Subscriptions per played topic when every one the graph knows of (at least
         ``minimum[topic]``, else 1) is matched with this player's publisher; else None."""
-        counts = []
-        for publisher in self._publishers:
-            known = self.count_subscribers(publisher.topic_name)
-            if known < minimum.get(publisher.topic_name, 1):
-                return None
-            if publisher.get_subscription_count() < known:
-                return None
-            counts.append(known)
-        return tuple(counts)
+        return matched_counts(
+            (
+                self.count_subscribers(p.topic_name),
+                p.get_subscription_count(),
+                minimum.get(p.topic_name, 1),
+            )
+            for p in self._publishers
+        )
 
     def spin_until_matched(self, executor, minimum: dict[str, int], timeout_s: float) -> bool:
-        """Spin ``executor`` until :meth:`matched` holds and stays the same for a second (a
-        node's endpoints are discovered one by one), so nothing played goes unheard."""
-        deadline = time.monotonic() + timeout_s
-        stable_since, counts = None, None
-        while time.monotonic() < deadline:
-            now_counts = self.matched(minimum)
-            if now_counts is None or now_counts != counts:
-                stable_since, counts = time.monotonic(), now_counts
-            elif time.monotonic() - stable_since >= 1.0:
-                return True
+        """Spin ``executor`` until :meth:`matched` holds and stays the same for
+        :data:`~wheelclimb_sim.matching.HOLD_S`, so nothing played goes unheard; False when
+        ``timeout_s`` passed first."""
+
+        def step() -> bool:
             executor.spin_once(timeout_sec=0.05)
-        return False
+            return True
+
+        return wait_matched_and_held(lambda: self.matched(minimum), step, timeout_s)
 
     def subscriber_counts(self) -> dict[str, int]:
         """Subscriptions matched with each played topic's publisher."""
@@ -221,8 +218,11 @@ class BagPlayerNode(Node):
             return
         print(waiting_line(expected, options.wait_for_subscribers_timeout_s), file=sys.stderr)
         begun = time.monotonic()
-        self.spin_until_matched(executor, expected, options.wait_for_subscribers_timeout_s)
-        reached = reached_line(self.subscriber_counts(), expected, time.monotonic() - begun)
+        settled = self.spin_until_matched(
+            executor, expected, options.wait_for_subscribers_timeout_s
+        )
+        waited_s = time.monotonic() - begun
+        reached = reached_line(self.subscriber_counts(), expected, waited_s, settled)
         print(reached, file=sys.stderr, flush=True)
 
     def finished(self) -> bool:

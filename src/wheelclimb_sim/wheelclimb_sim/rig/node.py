@@ -41,6 +41,7 @@ from sensor_msgs.msg import Imu
 from wheelclimb_msgs.msg import WheelRailForces, WheelsetState
 from wheelclimb_msgs.srv import StartRun, StopRun
 from wheelclimb_sim.contact import CONTACT_MODELS, DEFAULT_CONTACT_MODEL
+from wheelclimb_sim.matching import matched_counts, wait_matched_and_held
 from wheelclimb_sim.node_parameters import ParameterSpec, declare_parameters, exit_if_help
 from wheelclimb_sim.parameters import load_parameters
 from wheelclimb_sim.rig.messages import (
@@ -129,7 +130,7 @@ PARAMETERS: tuple[ParameterSpec, ...] = (
     ParameterSpec(
         "first_run_subscriber_wait_s",
         5.0,
-        "first run: longest wait for an Imu subscriber before publishing [s]",
+        "first run: longest wait for Imu and wheel-forces subscribers before publishing [s]",
         (0.0, 600.0),
     ),
     ParameterSpec(
@@ -246,7 +247,7 @@ class RigNode(Node):
             return response
         if self._first_run:
             self._first_run = False
-            self._wait_for_imu_subscriber()
+            self._wait_for_sample_subscribers()
         wall_start = time.monotonic()
         published, first, last = self._publish_run(rig_run.rows, run_id, rig_run.outcome)
         self._current_run_id = ""
@@ -277,25 +278,30 @@ class RigNode(Node):
         self.get_logger().info(response.message)
         return response
 
-    def _wait_for_imu_subscriber(self) -> None:
+    def _wait_for_sample_subscribers(self) -> None:
         """Before the first run: wait (at most ``first_run_subscriber_wait_s``, or until a
-        StopRun) until DDS has matched a subscription with the Imu publisher; samples published
-        before that are lost to every subscriber."""
-        if self.imu_pub.get_subscription_count():
-            return
-        bound_s = self._value("first_run_subscriber_wait_s")
-        deadline = time.monotonic() + bound_s
-        while (
-            time.monotonic() < deadline
-            and not self.imu_pub.get_subscription_count()
-            and not self._stop.is_set()
-            and rclpy.ok()
-        ):
+        StopRun) until DDS has matched every subscriber the graph knows of (at least one) on
+        the Imu and the wheel-forces topics, and that held (wheelclimb_sim.matching); samples
+        published before that are lost to the subscribers not matched yet."""
+        publishers = (self.imu_pub, self.forces_pub)
+
+        def poll() -> tuple[int, ...] | None:
+            return matched_counts(
+                (self.count_subscribers(p.topic_name), p.get_subscription_count(), 1)
+                for p in publishers
+            )
+
+        def step() -> bool:
             time.sleep(0.01)
-        found = self.imu_pub.get_subscription_count()
+            return not self._stop.is_set() and rclpy.ok()
+
+        bound_s = self._value("first_run_subscriber_wait_s")
+        begun = time.monotonic()
+        settled = wait_matched_and_held(poll, step, bound_s)
+        found = ", ".join(f"{p.topic_name} {p.get_subscription_count()}" for p in publishers)
         self.get_logger().info(
-            f"first run: {IMU_TOPIC} had no subscriber; {found} after waiting "
-            f"{bound_s - max(deadline - time.monotonic(), 0.0):.2f} s (bound {bound_s:g} s)"
+            f"first run: subscribers {found} after {time.monotonic() - begun:.2f} s "
+            f"({'matched and held' if settled else 'not settled'}; bound {bound_s:g} s)"
         )
 
     def _publish_run(self, rows: Mapping, run_id: str, outcome: str) -> tuple[int, dict, dict]:
