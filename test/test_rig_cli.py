@@ -174,6 +174,31 @@ def test_a_run_from_the_shell_then_a_stale_period_then_another_in_one_time_base(
         assert alarm.peak_count >= (2 if alarm.state == DerailmentAlarm.MARGINAL else 1), alarm
 
 
+def test_a_rig_busy_with_another_run_is_left_alone(rig, executable, ros_env):
+    """Someone else's run (the campaign's) under way: wheelclimb-rig run neither queues a run
+    behind it nor stops it, and says which run holds the rig."""
+    from wheelclimb_msgs.srv import StartRun
+
+    node, _, _ = rig
+    client = node.create_client(StartRun, "/wheelclimb/start_run")
+    assert client.wait_for_service(timeout_sec=30.0)
+    theirs = client.call_async(StartRun.Request(run_id="campaign-run", duration_s=10.0))
+    spin_until(node, lambda: False, 1.5)  # under way (real time: 10 s, beyond the CLI start-up)
+    result = subprocess.run(
+        [executable("wheelclimb_sim", "wheelclimb-rig"), *RUN, "--answer-s", "1"],
+        env=ros_env,
+        capture_output=True,
+        text=True,
+        timeout=30,
+    )
+    assert result.returncode == 1, result.stderr
+    lines = result.stderr.strip().splitlines()
+    assert lines == ["wheelclimb-rig run: error: rig busy with run campaign-run"], lines
+    assert spin_until(node, theirs.done, 30.0), "the other run never ended"
+    assert theirs.result().success, theirs.result().message  # not stopped
+    node.destroy_client(client)
+
+
 def test_a_rig_killed_during_a_run_is_noticed_within_its_heartbeat_bound(rig, executable, ros_env):
     """Last in the module: it kills the module's rig. A killed process stays in the DDS graph
     until its lease ends (~20 s); its status on /diagnostics stops at once."""

@@ -8,7 +8,14 @@ from types import SimpleNamespace
 
 import pytest
 import wheelclimb_sim.rig_cli as rig_cli
-from wheelclimb_sim.rig.start_run import format_summary, request_fields, run_summary
+from wheelclimb_sim.rig.messages import status_message, status_run_id
+from wheelclimb_sim.rig.start_run import (
+    format_summary,
+    request_fields,
+    run_summary,
+    shell_run_id,
+    stop_decision,
+)
 from wheelclimb_sim.rig_cli import run as run_command
 from wheelclimb_sim.subcommands import build_parser
 
@@ -114,3 +121,34 @@ def test_help_names_the_service_and_its_bound():
     text = parser._subparsers._group_actions[0].choices["run"].format_help()
     assert "/wheelclimb/start_run" in text
     assert f"(default: {run_command.SERVICE_WAIT_S})" in text
+
+
+@pytest.mark.parametrize("value", ["nan", "inf", "0", "-1", "x"])
+@pytest.mark.parametrize("option", ["--wait-s", "--answer-s"])
+def test_waits_must_be_finite_and_positive(option, value, capsys):
+    with pytest.raises(SystemExit) as exit_info:
+        parse(option, value)
+    assert exit_info.value.code == 2
+    assert option in capsys.readouterr().err
+
+
+def test_a_run_not_named_gets_its_own_id():
+    # 2026-12-25 00:10:00 UTC, pid 4242
+    assert shell_run_id(1_798_157_400.0, 4242) == "shell-20261225T001000Z-4242"
+
+
+def test_the_rig_status_names_the_run_it_publishes():
+    assert status_run_id(status_message("c-01-2mps")) == "c-01-2mps"
+    assert status_run_id(status_message("")) == ""
+    for bad in ("running ", "busy", ""):
+        with pytest.raises(ValueError, match="not a rig status"):
+            status_run_id(bad)
+
+
+def test_a_run_given_up_is_stopped_only_when_the_rig_runs_it():
+    own = "shell-20261225T001000Z-4242"
+    assert stop_decision(own, own) is None  # stop it
+    busy = stop_decision(own, "c-01-2mps")  # the campaign's run: leave it alone
+    assert busy.startswith("rig busy with run c-01-2mps; not stopped")
+    assert "nothing stopped" in stop_decision(own, None)
+    assert "idle" in stop_decision(own, "")

@@ -24,6 +24,8 @@ START_RUN_SERVICE = "/wheelclimb/start_run"
 STOP_RUN_SERVICE = "/wheelclimb/stop_run"
 #: The name of the rig's status on /diagnostics (once a second, also during a run).
 STATUS_NAME = "wheelclimb rig"
+#: How its message begins while a run is published (:func:`status_message`).
+RUNNING = "running "
 
 # WheelsetState.OUTCOME_* by the names outcomes.Outcome uses.
 OUTCOME_CODES = {
@@ -46,6 +48,22 @@ def header_fields(t_s: float, frame_id: str) -> dict:
         "stamp": {"sec": ns // 1_000_000_000, "nanosec": ns % 1_000_000_000},
         "frame_id": frame_id,
     }
+
+
+def status_message(run_id: str) -> str:
+    """The message of the rig's /diagnostics status: ``running <id>`` while a run is being
+    published (``run_id`` not empty), else ``idle``."""
+    return f"{RUNNING}{run_id}" if run_id else "idle"
+
+
+def status_run_id(message: str) -> str:
+    """The run a rig status ``message`` (:func:`status_message`) says is running; "" for idle.
+    Raises ValueError for a message that is neither."""
+    if message == "idle":
+        return ""
+    if message.startswith(RUNNING) and len(message) > len(RUNNING):
+        return message[len(RUNNING) :]
+    raise ValueError(f"not a rig status: {message!r}")
 
 
 def stamp_ns(stamp) -> int:

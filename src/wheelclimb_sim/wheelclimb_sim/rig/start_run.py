@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import argparse
 import math
+import time
 
 from wheelclimb_sim.rig.messages import OUTCOME_CODES, stamp_ns
 
@@ -54,6 +55,24 @@ def request_fields(args: argparse.Namespace) -> dict[str, object]:
         "track_misalignment_length_m": float(args.misalignment_length_m),
         "duration_s": float(args.duration_s),
     }
+
+
+def shell_run_id(now_s: float, pid: int) -> str:
+    """The run id ``wheelclimb-rig run`` gives a run not named with --run-id: its own, so it can
+    tell its run from anyone else's (``shell-<UTC time>-<pid>``)."""
+    return f"shell-{time.strftime('%Y%m%dT%H%M%SZ', time.gmtime(now_s))}-{pid}"
+
+
+def stop_decision(own: str, running: str | None) -> str | None:
+    """What to do with a run given up (timeout, Ctrl-C), from the run the rig's status says is
+    running: None when it is ``own`` (stop it), else why not to stop anything."""
+    if running == own:
+        return None
+    if running:
+        return f"rig busy with run {running}; not stopped (this run's request may still be queued)"
+    if running is None:
+        return "no status from the rig; nothing stopped"
+    return "the rig is idle; nothing to stop"
 
 
 def run_summary(response) -> dict[str, object]:

@@ -3,10 +3,12 @@
 
 from __future__ import annotations
 
+import argparse
+import math
 import os
 import time
 
-from wheelclimb_sim.rig.messages import STATUS_NAME
+from wheelclimb_sim.rig.messages import STATUS_NAME, status_run_id
 
 #: Default longest wait for the rig's service to appear [s]: discovery on loopback takes well
 #: under a second once the node is up, and the command must give up within 10 s.
@@ -19,6 +21,19 @@ GONE_S = 2.0
 HEARTBEAT_S = 5.0
 #: Longest wait for StopRun's answer after a run given up (timeout, Ctrl-C) [s].
 STOP_WAIT_S = 2.0
+#: Longest wait for the rig's status, published once a second [s].
+STATUS_WAIT_S = 1.5
+
+
+def seconds(text: str) -> float:
+    """An argparse type: a finite duration > 0 [s]."""
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a number of seconds") from None
+    if not (math.isfinite(value) and value > 0.0):
+        raise argparse.ArgumentTypeError(f"{text} s: must be finite and > 0")
+    return value
 
 
 class ServiceMissingError(TimeoutError):
@@ -54,16 +69,53 @@ class RigClient:
         self._rclpy = rclpy
         self.node = rclpy.create_node(f"wheelclimb_rig_{os.getpid()}")
         self.heartbeat_s: float | None = None  # when the rig's status last came (monotonic)
+        self.running: str | None = None  # the run it said is running ("": idle; None: unheard)
+        self._clients: dict = {}
         self.node.create_subscription(DiagnosticArray, "/diagnostics", self._on_diagnostics, 10)
         return self
 
     def _on_diagnostics(self, array) -> None:
-        if any(status.name == STATUS_NAME for status in array.status):
-            self.heartbeat_s = time.monotonic()
+        for status in array.status:
+            if status.name == STATUS_NAME:
+                self.heartbeat_s = time.monotonic()
+                try:
+                    self.running = status_run_id(status.message)
+                except ValueError:
+                    self.running = None
 
     def __exit__(self, *_exc) -> None:
         self.node.destroy_node()
         self._rclpy.try_shutdown()
+
+    def status(self, wait_s: float = STATUS_WAIT_S) -> str | None:
+        """The run the rig's next status says is running ("": idle), spinning at most
+        ``wait_s`` for it; None when none came."""
+        asked_s = time.monotonic()
+        deadline = asked_s + wait_s
+        while (self.heartbeat_s is None or self.heartbeat_s < asked_s) and (
+            time.monotonic() < deadline
+        ):
+            self._rclpy.spin_once(self.node, timeout_sec=0.05)
+        return (
+            self.running if self.heartbeat_s is not None and self.heartbeat_s >= asked_s else None
+        )
+
+    def service(self, service_type, name: str, wait_s: float):
+        """The client of ``name`` (made once), its service there.
+
+        Raises:
+            ServiceMissingError: no such service within ``wait_s``.
+        """
+        client = self._clients.get(name)
+        if client is None:
+            client = self._clients[name] = self.node.create_client(service_type, name)
+        if not client.wait_for_service(timeout_sec=wait_s):
+            domain = os.environ.get("ROS_DOMAIN_ID", "0")
+            raise ServiceMissingError(
+                f"no {name} service ({type_name(service_type)}) after waiting {wait_s:g} s: "
+                f"is rig_node running on ROS_DOMAIN_ID {domain}?"
+            )
+        return client
 
     def call(self, service_type, name: str, request, wait_s: float, answer_s: float):
         """Call ``name`` and return its response.
@@ -74,13 +126,7 @@ class RigClient:
                 meanwhile (its service out of the graph for ``GONE_S``, or its status, once
                 heard, silent for ``HEARTBEAT_S``).
         """
-        client = self.node.create_client(service_type, name)
-        domain = os.environ.get("ROS_DOMAIN_ID", "0")
-        if not client.wait_for_service(timeout_sec=wait_s):
-            raise ServiceMissingError(
-                f"no {name} service ({type_name(service_type)}) after waiting {wait_s:g} s: "
-                f"is rig_node running on ROS_DOMAIN_ID {domain}?"
-            )
+        client = self.service(service_type, name, wait_s)
         future = client.call_async(request)
         deadline = time.monotonic() + answer_s
         gone_since = None
