@@ -1,6 +1,6 @@
 """rig_node's first run is not published into nothing: a StartRun that arrives while nothing
-subscribes to the Imu and the wheel forces waits (``first_run_subscriber_wait_s``) until their
-subscriptions are matched and held, and every sample of the run reaches them."""
+subscribes to the Imu waits (``first_run_subscriber_wait_s``) until it has a subscription and
+every one known on the Imu and the wheel forces is matched and held: each sample reaches them."""
 
 from __future__ import annotations
 
@@ -33,15 +33,15 @@ def test_a_run_started_before_the_imu_subscription_matched_arrives_whole(executa
         future = client.call_async(StartRun.Request(forward_speed_mps=3.0, duration_s=0.5))
         spin_until(node, lambda: False, 1.0)
         assert not future.done(), future.result()
-        imu: list[Imu] = []
         keep_all = QoSProfile(history=HistoryPolicy.KEEP_ALL,
                               reliability=ReliabilityPolicy.RELIABLE)  # fmt: skip
-        node.create_subscription(Imu, "/wheelclimb/imu", imu.append, keep_all)
-        spin_until(node, lambda: False, 0.5)
-        assert not future.done(), "published before the wheel forces had a subscriber"
         forces: list[WheelRailForces] = []
         node.create_subscription(WheelRailForces, "/wheelclimb/wheel_forces", forces.append,
                                  keep_all)  # fmt: skip
+        spin_until(node, lambda: False, 1.5)  # > the 1 s hold: forces alone do not start it
+        assert not future.done(), "published before the Imu had a subscriber"
+        imu: list[Imu] = []
+        node.create_subscription(Imu, "/wheelclimb/imu", imu.append, keep_all)
         assert spin_until(node, future.done, 60.0), "start_run did not answer"
         reply = future.result()
         assert reply.success, reply.message

@@ -16,4 +16,4 @@ rig_node:
     run_gap_s: 0.5                  # stamp gap between runs
     track_misalignment_start_m: 0.5 # distance to the perturbed track section
     frame_id: wheelset              # header.frame_id of the samples
-    first_run_subscriber_wait_s: 5.0 # first run: longest wait for Imu and wheel-forces subscribers
+    first_run_subscriber_wait_s: 5.0 # first run: longest wait for the Imu and wheel-forces subscribers

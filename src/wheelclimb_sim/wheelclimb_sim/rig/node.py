@@ -54,6 +54,7 @@ from wheelclimb_sim.rig.messages import (
     STOP_RUN_SERVICE,
     sample_messages,
     state_fields,
+    status_message,
 )
 from wheelclimb_sim.rig.runs import RunRequest, run, run_seed
 from wheelclimb_sim.spin import spin_node
@@ -130,7 +131,7 @@ PARAMETERS: tuple[ParameterSpec, ...] = (
     ParameterSpec(
         "first_run_subscriber_wait_s",
         5.0,
-        "first run: longest wait for Imu and wheel-forces subscribers before publishing [s]",
+        "first run: longest wait for the Imu and wheel-forces subscribers before publishing [s]",
         (0.0, 600.0),
     ),
     ParameterSpec(
@@ -280,15 +281,16 @@ class RigNode(Node):
 
     def _wait_for_sample_subscribers(self) -> None:
         """Before the first run: wait (at most ``first_run_subscriber_wait_s``, or until a
-        StopRun) until DDS has matched every subscriber the graph knows of (at least one) on
-        the Imu and the wheel-forces topics, and that held (wheelclimb_sim.matching); samples
-        published before that are lost to the subscribers not matched yet."""
-        publishers = (self.imu_pub, self.forces_pub)
+        StopRun) until DDS has matched every subscriber the graph knows of on the Imu (at least
+        one: the diagnostics') and the wheel-forces topics, and that held
+        (wheelclimb_sim.matching); samples published before that are lost to the subscribers
+        not matched yet."""
+        publishers = ((self.imu_pub, 1), (self.forces_pub, 0))
 
         def poll() -> tuple[int, ...] | None:
             return matched_counts(
-                (self.count_subscribers(p.topic_name), p.get_subscription_count(), 1)
-                for p in publishers
+                (self.count_subscribers(p.topic_name), p.get_subscription_count(), minimum)
+                for p, minimum in publishers
             )
 
         def step() -> bool:
@@ -298,7 +300,7 @@ class RigNode(Node):
         bound_s = self._value("first_run_subscriber_wait_s")
         begun = time.monotonic()
         settled = wait_matched_and_held(poll, step, bound_s)
-        found = ", ".join(f"{p.topic_name} {p.get_subscription_count()}" for p in publishers)
+        found = ", ".join(f"{p.topic_name} {p.get_subscription_count()}" for p, _ in publishers)
         self.get_logger().info(
             f"first run: subscribers {found} after {time.monotonic() - begun:.2f} s "
             f"({'matched and held' if settled else 'not settled'}; bound {bound_s:g} s)"
@@ -364,7 +366,7 @@ class RigNode(Node):
             level=DiagnosticStatus.OK,
             name=STATUS_NAME,
             hardware_id="simulated rig",
-            message=f"running {self._current_run_id}" if self._current_run_id else "idle",
+            message=status_message(self._current_run_id),
             values=[KeyValue(key=k, value=str(v)) for k, v in self._last.items()]
             + [KeyValue(key="parameter_set", value=self._value("parameter_set"))],
         )
