@@ -25,6 +25,7 @@ HELP_CASES = [
     ("wheelclimb_diag", "criteria_node", [], "tnp_percent           50.0"),
     ("wheelclimb_campaign", "campaign", [], "out_dir                campaign_report"),
     ("wheelclimb_bag", "bag_player", [], "rate                        1.0"),
+    ("wheelclimb_view", "live_view", [], "port                8765"),
     ("wheelclimb_sim", "wheelclimb-sim", ["simulate"], "(default: 0.6)"),
     ("wheelclimb_diag", "wheelclimb-diag", ["detect"], "(default: y)"),
     ("wheelclimb_campaign", "wheelclimb-campaign", ["run"], "(default: scale_rig)"),

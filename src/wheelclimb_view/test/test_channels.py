@@ -16,8 +16,8 @@ from wheelclimb_view.channels import (
     HEADER,
     NS,
     Bridged,
+    TimeBase,
     header_stamp_ns,
-    log_time_ns,
     schema_text,
 )
 
@@ -57,12 +57,56 @@ def test_bytes_that_hold_no_header_stamp_are_refused(data, match):
         header_stamp_ns(data)
 
 
-def test_log_time_is_the_stamp_or_the_clock_as_the_channel_says():
+def with_encapsulation(cdr: bytes, kind: int) -> bytes:
+    return kind.to_bytes(2, "big") + cdr[2:]
+
+
+@pytest.mark.parametrize("kind", [0x0000, 0x0001, 0x0006, 0x0007])
+def test_plain_cdr_and_plain_xcdr2_are_read(kind):
+    little = bool(kind & 1)
+    cdr = with_encapsulation(alarm_cdr(12, 345_000_000, little_endian=little), kind)
+    assert header_stamp_ns(cdr) == 12_345_000_000
+
+
+@pytest.mark.parametrize("kind", [0x0002, 0x0003, 0x0008, 0x0009, 0x000A, 0x000B])
+def test_parameter_list_and_delimited_encapsulations_hold_no_stamp_there(kind):
+    # PL_CDR, delimited and parameter-list XCDR2: a member header or a length follows
+    cdr = with_encapsulation(alarm_cdr(12, 345_000_000, little_endian=bool(kind & 1)), kind)
+    with pytest.raises(ValueError, match=f"encapsulation 0x{kind:04x}"):
+        header_stamp_ns(cdr)
+
+
+class FakeClock:
+    def __init__(self) -> None:
+        self.reads = 0
+
+    def __call__(self) -> int:
+        self.reads += 1
+        return 99
+
+
+def test_every_channel_is_on_the_samples_time_base_the_clock_only_before_any():
     stamped = Bridged("/a", "wheelclimb_msgs/msg/DerailmentAlarm", HEADER)
-    clocked = Bridged("/a", "wheelclimb_msgs/msg/DerailmentAlarm", CLOCK)
-    assert log_time_ns(stamped, alarm_cdr(3, 7), clock_ns=99) == 3 * NS + 7
-    assert log_time_ns(clocked, alarm_cdr(3, 7), clock_ns=99) == 99
-    assert log_time_ns(stamped, alarm_cdr(0, 0), clock_ns=99) == 99  # not stamped
+    clocked = Bridged("/b", "diagnostic_msgs/msg/DiagnosticArray", CLOCK)
+    clock = FakeClock()
+    times = TimeBase(clock)
+    assert times.log_time(clocked, b"") == (99, None)  # before any sample: the clock
+    assert times.log_time(stamped, alarm_cdr(3, 7)) == (3 * NS + 7, None)
+    assert times.log_time(stamped, alarm_cdr(2, 0)) == (2 * NS, None)  # late: its own stamp
+    assert times.log_time(clocked, b"") == (3 * NS + 7, None)  # the latest sample stamp
+    assert times.log_time(stamped, alarm_cdr(0, 0)) == (3 * NS + 7, None)  # not stamped
+    assert clock.reads == 1  # read only before the first stamp, never per sample
+
+
+def test_bytes_without_a_readable_stamp_take_the_latest_with_one_warning():
+    stamped = Bridged("/a", "wheelclimb_msgs/msg/DerailmentAlarm", HEADER)
+    times = TimeBase(FakeClock())
+    times.log_time(stamped, alarm_cdr(3, 0))
+    parameter_list = with_encapsulation(alarm_cdr(5, 0), 0x0003)
+    log_time, warning = times.log_time(stamped, parameter_list)
+    assert log_time == 3 * NS
+    assert warning == "/a: unknown CDR encapsulation 0x0003; logged at the latest sample stamp"
+    assert times.log_time(stamped, parameter_list) == (3 * NS, None)  # said once
 
 
 def test_every_schema_decodes_what_another_serializer_wrote():

@@ -12,6 +12,7 @@ from wheelclimb_view.derived import (
     PeakMarkers,
     climbing_lv,
     encode,
+    guarded,
     rest_band,
 )
 
@@ -112,3 +113,13 @@ def test_what_is_sent_is_strict_json_without_the_fields_that_are_not_finite():
     course = CampaignTrack().update('{"event": "next_speed", "speed_mps": NaN, "run_id": "r"}')
     assert strict_json(encode(course)) == {"event": "next_speed", "run": 0, "run_id": "r"}
     assert strict_json(encode({"a": 1, "b": "x", "c": 2.5})) == {"a": 1, "b": "x", "c": 2.5}
+
+
+def test_a_follower_that_raises_is_reported_and_the_next_message_goes_on():
+    markers, reports = PeakMarkers(), []
+    follow = guarded(markers.update, reports.append)
+    follow([1.0, 2.0], [0.1])  # lengths differ: PeakMarkers raises ValueError
+    follow([1.0], [0.1])
+    assert reports == ["ValueError: 2 peak times for 1 velocities"]
+    assert markers.update([1.0, 2.0], [0.1, 0.2]) == [
+        (2_000_000_000, {"lateral_velocity_mps": 0.2, "peak": 2})]  # fmt: skip

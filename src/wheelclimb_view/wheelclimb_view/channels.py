@@ -4,24 +4,29 @@ Every bridged topic becomes a Foxglove channel of message encoding ``cdr`` whose
 ``ros2msg``) is the message's full definition: its own fields, then each type it uses after a
 line of 80 ``=`` and ``MSG: pkg/Type`` (the text rosbag2 stores in MCAP, which Foxglove reads).
 The serialized bytes received are logged as they are. A message's log time is its header stamp
-(the sample's time, on the rig's /clock) or, for a topic whose stamp is another node's wall clock
-or that has no header, the view node's clock (``use_sim_time`` respected).
+(the sample's time, on the rig's /clock or the bag's); a topic whose stamp is another node's
+clock or that has no header is logged at the latest sample stamp seen, so that every channel is
+on the samples' time base whether or not /clock is published (a bag played without ``--clock``);
+only before any sample stamp came is the view node's clock taken (:class:`TimeBase`).
 """
 
 from __future__ import annotations
 
 import struct
+from collections.abc import Callable
 from dataclasses import dataclass
 from functools import cache
 
 ROS2MSG = "ros2msg"
 CDR = "cdr"
 HEADER = "header"  # log time: the message's header stamp
-CLOCK = "clock"  # log time: the view node's clock when the message arrives
+CLOCK = "clock"  # log time: the latest sample stamp seen (the view's clock before any)
 NS = 1_000_000_000
-#: The CDR encapsulation kinds (first two bytes, big-endian): plain CDR, parameter-list CDR and
-#: XCDR2 (plain, delimited, parameter list), each big-endian (even) and little-endian (odd).
-ENCAPSULATIONS = frozenset((0x0000, 0x0001, 0x0002, 0x0003, *range(0x0006, 0x000C)))
+#: The CDR encapsulation kinds (first two bytes, big-endian) whose first bytes after the header
+#: are the message's first field: plain CDR and plain XCDR2, each big-endian (even) and
+#: little-endian (odd). Parameter-list and delimited encodings put a member header or a length
+#: there, not the stamp.
+ENCAPSULATIONS = frozenset((0x0000, 0x0001, 0x0006, 0x0007))
 ENCAPSULATION_BYTES = 4
 _STAMP = struct.Struct("<iI"), struct.Struct(">iI")  # builtin_interfaces/Time: sec, nanosec
 
@@ -95,9 +100,34 @@ def header_stamp_ns(cdr: bytes | memoryview) -> int:
     return sec * NS + nanosec
 
 
-def log_time_ns(channel: Bridged, cdr: bytes | memoryview, clock_ns: int) -> int:
-    """The log time of one message: its header stamp for a HEADER channel (the clock's when the
-    stamp is zero: a publisher that did not stamp), else ``clock_ns``."""
-    if channel.log_time == CLOCK:
-        return clock_ns
-    return header_stamp_ns(cdr) or clock_ns
+class TimeBase:
+    """Log times on the samples' time base: each HEADER message at its header stamp, everything
+    else at the latest (largest) header stamp seen; the clock, read only then, before any."""
+
+    def __init__(self, clock_ns: Callable[[], int]) -> None:
+        self._clock_ns = clock_ns
+        self.latest_ns: int | None = None
+        self._warned: set[str] = set()
+
+    def latest(self) -> int:
+        """The latest sample stamp seen [ns]; the clock's reading before any."""
+        return self._clock_ns() if self.latest_ns is None else self.latest_ns
+
+    def log_time(self, channel: Bridged, cdr: bytes | memoryview) -> tuple[int, str | None]:
+        """The log time of one message [ns] and, the first time a HEADER channel's bytes hold no
+        readable stamp (an encapsulation other than plain CDR or XCDR2, too short), the warning
+        to give once: such a message and an unstamped one (stamp 0) take :meth:`latest`."""
+        if channel.log_time == CLOCK:
+            return self.latest(), None
+        try:
+            stamp = header_stamp_ns(cdr)
+        except ValueError as error:
+            warning = None
+            if channel.topic not in self._warned:
+                self._warned.add(channel.topic)
+                warning = f"{channel.topic}: {error}; logged at the latest sample stamp"
+            return self.latest(), warning
+        if not stamp:
+            return self.latest(), None
+        self.latest_ns = stamp if self.latest_ns is None else max(self.latest_ns, stamp)
+        return stamp, None

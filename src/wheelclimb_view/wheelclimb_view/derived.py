@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import json
 import math
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 
 from wheelclimb_diag.peak_counter import PeakCounterSettings
 
@@ -50,6 +50,19 @@ def encode(message: dict) -> bytes:
         if not (isinstance(value, float) and not math.isfinite(value))
     }
     return json.dumps(kept, allow_nan=False).encode()
+
+
+def guarded(follow: Callable[..., None], report: Callable[[str], None]) -> Callable[..., None]:
+    """``follow`` that hands any exception it raises to ``report`` (one line) instead of raising:
+    a message the view cannot derive from must not end the view."""
+
+    def call(*args) -> None:
+        try:
+            follow(*args)
+        except Exception as error:  # whatever one message does, the view goes on
+            report(f"{type(error).__name__}: {error}")
+
+    return call
 
 
 class PeakMarkers:

@@ -5,16 +5,14 @@ derived channels :mod:`wheelclimb_view.derived`.
 
 Subscribes (raw: the serialized bytes are passed through to Foxglove, never re-encoded) to every
 topic of :data:`~wheelclimb_view.channels.BRIDGED` and logs each message on a Foxglove channel of
-the same name (schema encoding ``ros2msg``, message encoding ``cdr``), at its header stamp or at
-this node's clock (``use_sim_time`` respected). Derived JSON channels (``/wheelclimb/view/...``):
-each counted peak at its stamp, the peak counter's rest band, the climbing wheel's L/V with the
-latest quasisteady limit scored, the campaign's speed, run and decision.
+the same name (schema encoding ``ros2msg``, message encoding ``cdr``), at its header stamp or,
+for a topic without one of the samples' time, at the latest sample stamp seen (this node's clock
+before any). Derived JSON channels (``/wheelclimb/view/...``): each counted peak at its stamp,
+the peak counter's rest band, the climbing wheel's L/V with the latest quasisteady limit scored,
+the campaign's speed, run and decision. A message the view cannot derive from is logged
+(throttled) and skipped; the climbing L/V is derived only while a Foxglove client subscribes.
 
-Parameters: ``host`` (default 127.0.0.1: only this machine's Foxglove can connect), ``port``
-(8765, Foxglove's default; 0: any free port, logged), ``rest_fraction``, ``rest_min_mps``,
-``min_peak_mps`` (the peak counter's, for the rest band; defaults: PeakCounterSettings),
-``rest_band_period_s`` (how often the rest band is drawn), ``client_backlog`` (messages queued per
-Foxglove client; a client that falls further behind loses the oldest).
+Parameters: :data:`PARAMETERS` (``live_view --help``).
 """
 
 from __future__ import annotations
@@ -23,16 +21,18 @@ import sys
 
 import foxglove
 import rclpy
+from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.serialization import deserialize_message
 from std_msgs.msg import String
 from wheelclimb_bag.ros.types import message_class
 from wheelclimb_diag.peak_counter import PeakCounterSettings
+from wheelclimb_sim.node_parameters import ParameterSpec, declare_parameters, exit_if_help
 
 from wheelclimb_msgs.msg import DerailmentAlarm, PulseScore, WheelRailForces
 from wheelclimb_view import derived
-from wheelclimb_view.channels import BRIDGED, CDR, ROS2MSG, Bridged, log_time_ns, schema_text
+from wheelclimb_view.channels import BRIDGED, CDR, ROS2MSG, Bridged, TimeBase, schema_text
 
 DEPTH = 1000  # a view that stalls briefly catches up (2.5 s at 400 Hz)
 DEFAULT_PORT = 8765
@@ -40,6 +40,24 @@ MAX_PORT = 65535
 #: Messages queued per WebSocket client; a client slower than the stream for longer loses the
 #: oldest (the SDK's rule). ~3 s of the bridged and derived streams at the rig's 400 Hz.
 DEFAULT_BACKLOG = 4096
+DESCRIPTION = "The wheelclimb diagnostics live in Foxglove (a foxglove-sdk WebSocket server)."
+_COUNTER = PeakCounterSettings()
+PARAMETERS = (
+    ParameterSpec("host", "127.0.0.1", "address to serve on (default: only this machine's "
+                  "Foxglove can connect)"),
+    ParameterSpec("port", DEFAULT_PORT, "WebSocket port (Foxglove's default; 0: any free one, "
+                  "logged)"),
+    ParameterSpec("rest_fraction", _COUNTER.rest_fraction, "the peak counter's, for the rest "
+                  "band (PeakCounterSettings)"),
+    ParameterSpec("rest_min_mps", _COUNTER.rest_min_mps, "the peak counter's narrowest rest "
+                  "band [m/s]"),
+    ParameterSpec("min_peak_mps", _COUNTER.min_peak_mps, "the peak counter's event threshold "
+                  "[m/s]"),
+    ParameterSpec("rest_band_period_s", 0.05, "how often the rest band is drawn (wall clock) "
+                  "[s]"),
+    ParameterSpec("client_backlog", DEFAULT_BACKLOG, "messages queued per Foxglove client; one "
+                  "further behind loses the oldest"),
+)  # fmt: skip
 
 
 def subscription_qos(channel: Bridged) -> QoSProfile:
@@ -60,16 +78,14 @@ class LiveViewNode(Node):
 
     def __init__(self) -> None:
         super().__init__("live_view")
-        counter = PeakCounterSettings()
-        host = self.declare_parameter("host", "127.0.0.1").value
-        port = self.declare_parameter("port", DEFAULT_PORT).value
+        values = declare_parameters(self, PARAMETERS)
+        host, port = values["host"], values["port"]
         self.rest_settings = PeakCounterSettings(
-            rest_fraction=self.declare_parameter("rest_fraction", counter.rest_fraction).value,
-            rest_min_mps=self.declare_parameter("rest_min_mps", counter.rest_min_mps).value,
-            min_peak_mps=self.declare_parameter("min_peak_mps", counter.min_peak_mps).value,
+            rest_fraction=values["rest_fraction"],
+            rest_min_mps=values["rest_min_mps"],
+            min_peak_mps=values["min_peak_mps"],
         )
-        period_s = self.declare_parameter("rest_band_period_s", 0.05).value
-        backlog = self.declare_parameter("client_backlog", DEFAULT_BACKLOG).value
+        period_s, backlog = values["rest_band_period_s"], values["client_backlog"]
         if backlog < 1:
             raise ValueError(f"client_backlog must be >= 1, got {backlog}")
         if not period_s > 0.0:
@@ -88,6 +104,11 @@ class LiveViewNode(Node):
         except RuntimeError as error:  # foxglove's FoxgloveError: the address or port
             raise ValueError(f"cannot serve on ws://{host}:{port}: {error}") from None
         self.get_logger().info(f"Foxglove WebSocket server on ws://{host}:{self.server.port}")
+        self.times = TimeBase(lambda: self.get_clock().now().nanoseconds)
+        self.derived = {
+            topic: foxglove.Channel(topic, schema=schema, context=self.foxglove_context)
+            for topic, schema in derived.SCHEMAS.items()
+        }
         self.channels = {}
         for channel in BRIDGED:
             schema = foxglove.Schema(
@@ -103,36 +124,39 @@ class LiveViewNode(Node):
                 subscription_qos(channel),
                 raw=True,
             )
-        self.derived = {
-            topic: foxglove.Channel(topic, schema=schema, context=self.foxglove_context)
-            for topic, schema in derived.SCHEMAS.items()
-        }
         self.peaks = derived.PeakMarkers()
         self.campaign = derived.CampaignTrack()
         self.band = derived.rest_band((), self.rest_settings)
         self.quasisteady_limit: float | None = None
-        self.create_timer(period_s, self._draw_rest_band)
-
-    def _now_ns(self) -> int:
-        return self.get_clock().now().nanoseconds
+        # On the wall clock: a sim-time clock without /clock (a bag played without --clock)
+        # never fires; the band is logged at the latest sample stamp all the same.
+        self.create_timer(
+            period_s, self._draw_rest_band, clock=Clock(clock_type=ClockType.STEADY_TIME)
+        )
 
     def _bridge(self, channel: Bridged):
         foxglove_channel = self.channels[channel.topic]
-        follow = {
-            "/wheelclimb/alarm": self._on_alarm,
-            "/wheelclimb/wheel_forces": self._on_forces,
-            "/wheelclimb/pulse_scores": self._on_pulse,
-            "/wheelclimb/campaign/status": self._on_campaign,
-        }.get(channel.topic)
+        follow, wanted = {
+            "/wheelclimb/alarm": (self._on_alarm, None),
+            # 400 Hz: deserialized and encoded only while a client watches the climbing L/V
+            "/wheelclimb/wheel_forces": (
+                self._on_forces, self.derived[derived.CLIMBING_LV_TOPIC].has_sinks),
+            "/wheelclimb/pulse_scores": (self._on_pulse, None),
+            "/wheelclimb/campaign/status": (self._on_campaign, None),
+        }.get(channel.topic, (None, None))  # fmt: skip
+        logger = self.get_logger()
+        if follow is not None:
+            follow = derived.guarded(
+                follow,
+                lambda why: logger.error(f"{channel.topic}: {why}", throttle_duration_sec=5.0),
+            )
 
         def receive(raw: bytes) -> None:
-            try:
-                log_time = log_time_ns(channel, raw, self._now_ns())
-            except ValueError as error:
-                self.get_logger().error(f"{channel.topic}: {error}", throttle_duration_sec=5.0)
-                return
+            log_time, warning = self.times.log_time(channel, raw)
+            if warning is not None:
+                logger.warning(warning)
             foxglove_channel.log(raw, log_time=log_time)
-            if follow is not None:
+            if follow is not None and (wanted is None or wanted()):
                 follow(raw, log_time)
 
         return receive
@@ -144,7 +168,7 @@ class LiveViewNode(Node):
             self.derived[derived.PEAKS_TOPIC].log(derived.encode(marker), log_time=t_ns)
         if alarm.state != DerailmentAlarm.STALE:
             self.band = derived.rest_band(velocities, self.rest_settings)
-            self.derived[derived.REST_BAND_TOPIC].log(derived.encode(self.band), log_time=log_time)
+            self._draw_rest_band()
 
     def _on_forces(self, raw: bytes, log_time: int) -> None:
         forces = deserialize_message(raw, WheelRailForces)
@@ -166,7 +190,7 @@ class LiveViewNode(Node):
 
     def _draw_rest_band(self) -> None:
         self.derived[derived.REST_BAND_TOPIC].log(
-            derived.encode(self.band), log_time=self._now_ns()
+            derived.encode(self.band), log_time=self.times.latest()
         )
 
     def destroy_node(self) -> None:
@@ -175,9 +199,11 @@ class LiveViewNode(Node):
 
 
 def main(args=None) -> int:
-    """Serve until Ctrl-C; 2 with a one-line error for a host or port it cannot serve on."""
+    """Serve until Ctrl-C; 2 with a one-line error for a host or port it cannot serve on;
+    ``--help``: the parameters, and exit."""
     from wheelclimb_sim.spin import spin_node
 
+    exit_if_help(args, "live_view", DESCRIPTION, PARAMETERS)
     try:
         return spin_node(LiveViewNode, args)
     except ValueError as error:
