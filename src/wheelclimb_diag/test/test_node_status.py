@@ -7,6 +7,7 @@ import math
 from wheelclimb_diag.node_status import (
     STALE_AFTER_NS,
     ScoringSummary,
+    StreamWatch,
     silence,
     stale_stamp_ns,
     worse,
@@ -87,3 +88,20 @@ def test_stale_is_stamped_just_after_the_last_sample_in_its_time_base():
     epoch_ns = 1_798_000_000_123_456_789
     assert stale_stamp_ns(epoch_ns) / 1e9 > epoch_ns / 1e9
     assert stale_stamp_ns(None) == 0  # before any sample: no time, not the wall clock
+
+
+def test_a_watched_stream_is_logged_when_it_starts_stops_and_resumes_each_once():
+    watch = StreamWatch("WheelRailForces", "/wheelclimb/wheel_forces", timeout_s=0.5)
+    assert watch.check(10.0) is None  # nothing yet: the start-up line says what it waits for
+    assert watch.received(1.0) == "WheelRailForces samples on /wheelclimb/wheel_forces"
+    assert watch.received(1.1) is None
+    assert watch.check(1.5) is None  # 0.4 s: not silent yet
+    stopped = watch.check(1.7)
+    assert (
+        stopped == "no WheelRailForces sample on /wheelclimb/wheel_forces for 0.5 s: "
+        "waiting for the next"
+    )
+    assert watch.check(5.0) is None  # said once per silence
+    resumed = watch.received(6.1)
+    assert resumed == "WheelRailForces samples on /wheelclimb/wheel_forces again after 5 s"
+    assert watch.received(6.2) is None

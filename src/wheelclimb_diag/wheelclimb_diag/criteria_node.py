@@ -34,11 +34,12 @@ from rclpy.node import Node
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy, qos_profile_sensor_data
 from sensor_msgs.msg import Imu
 from wheelclimb_sim.node_parameters import ParameterSpec, declare_parameters, exit_if_help
+from wheelclimb_sim.rig.messages import FORCES_TOPIC
 from wheelclimb_sim.spin import spin_node
 
 from wheelclimb_diag import scoring, standards
 from wheelclimb_diag.force_samples import forces_sample
-from wheelclimb_diag.node_status import STALE, ScoringSummary
+from wheelclimb_diag.node_status import STALE, ScoringSummary, StreamWatch
 from wheelclimb_diag.sample_checks import ERROR, OK, WARN
 from wheelclimb_msgs.msg import PulseScore, WheelRailForces, WheelsetState
 
@@ -146,6 +147,7 @@ class CriteriaNode(Node):
         self._values = values
         self._scorer = self._make_scorer(self._values)
         self._summary = ScoringSummary()
+        self._watch = StreamWatch("WheelRailForces", FORCES_TOPIC, self._values["input_end_s"])
         self._published = 0
         qos = QoSProfile(
             history=HistoryPolicy.KEEP_LAST, depth=1000, reliability=ReliabilityPolicy.RELIABLE
@@ -153,9 +155,7 @@ class CriteriaNode(Node):
         inputs = qos_profile_sensor_data if values["best_effort_input"] else qos
         self._scores = self.create_publisher(PulseScore, "/wheelclimb/pulse_scores", qos)
         self._diagnostics = self.create_publisher(DiagnosticArray, "/diagnostics", 10)
-        self.create_subscription(
-            WheelRailForces, "/wheelclimb/wheel_forces", self._on_forces, inputs
-        )
+        self.create_subscription(WheelRailForces, FORCES_TOPIC, self._on_forces, inputs)
         self.create_subscription(WheelsetState, "/wheelclimb/state", self._on_state, inputs)
         self.create_subscription(Imu, "/wheelclimb/imu", self._on_imu, inputs)
         self.create_timer(DIAGNOSTICS_PERIOD_S, self._publish_diagnostics)
@@ -216,9 +216,14 @@ class CriteriaNode(Node):
 
     def _check_input_end(self) -> None:
         """No forces for ``input_end_s``: the data ended inside a pulse still open, score it."""
+        now = time.monotonic()
         last = self._summary.last_received_s
-        if last is not None and time.monotonic() - last > self._values["input_end_s"]:
+        if last is not None and now - last > self._values["input_end_s"]:
             self._publish_scores(self._scorer.finish())
+        self._watch.timeout_s = self._values["input_end_s"]
+        line = self._watch.check(now)
+        if line is not None:
+            self.get_logger().info(line)
 
     def _publish_scores(self, scores: list[scoring.PulseScore]) -> None:
         for score in scores:
@@ -231,9 +236,11 @@ class CriteriaNode(Node):
             self._yaw_rad = yaw_from_quaternion(q.x, q.y, q.z, q.w)
 
     def _on_forces(self, msg: WheelRailForces) -> None:
-        if self._summary.last_received_s is None:
-            self.get_logger().info("WheelRailForces samples on /wheelclimb/wheel_forces")
-        self._summary.received(time.monotonic())
+        now = time.monotonic()
+        line = self._watch.received(now)
+        if line is not None:
+            self.get_logger().info(line)
+        self._summary.received(now)
         choice = self._values["climbing_wheel"]
         if choice != "auto":
             self._climbing = choice

@@ -70,6 +70,35 @@ def silence(last_received_s: float | None, now_s: float, timeout_s: float, what:
     return f"no {what} sample for {silent_s:.3g} s" if silent_s > timeout_s else None
 
 
+class StreamWatch:
+    """The lines a node watching a stream logs when it starts, stops (silent for ``timeout_s``)
+    and resumes: each once, times on the caller's steady clock [s]."""
+
+    def __init__(self, what: str, topic: str, timeout_s: float) -> None:
+        self.what, self.topic, self.timeout_s = what, topic, timeout_s
+        self._last_s: float | None = None
+        self._stopped = False
+
+    def received(self, now_s: float) -> str | None:
+        """A message came: the line when it is the first, or the first after a stop."""
+        line = None
+        if self._last_s is None:
+            line = f"{self.what} samples on {self.topic}"
+        elif self._stopped:
+            line = f"{self.what} samples on {self.topic} again after {now_s - self._last_s:.3g} s"
+        self._last_s, self._stopped = now_s, False
+        return line
+
+    def check(self, now_s: float) -> str | None:
+        """The line, once per silence, when none came for ``timeout_s``."""
+        if self._last_s is None or self._stopped or now_s - self._last_s <= self.timeout_s:
+            return None
+        self._stopped = True
+        return (
+            f"no {self.what} sample on {self.topic} for {self.timeout_s:g} s: waiting for the next"
+        )
+
+
 class ScoringSummary:
     """criteria_node's /diagnostics over every scorer since the node started.
 

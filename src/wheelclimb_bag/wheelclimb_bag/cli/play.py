@@ -72,8 +72,7 @@ def register(subparsers) -> None:
     parser.add_argument(
         "--wait-for-subscribers-timeout", type=float, metavar="S",
         default=defaults.wait_for_subscribers_timeout_s,
-        help="longest wait for them, then play anyway (default "
-        f"{defaults.wait_for_subscribers_timeout_s:g} s)",
+        help="longest wait for them, then play anyway [s]",
     )  # fmt: skip
     parser.set_defaults(func=run)
 
