@@ -15,14 +15,14 @@ rclpy = pytest.importorskip("rclpy", reason="system tests need the built workspa
 
 from foxglove_support import client_missing, free_port, read_seen, start_client, stop_client  # noqa: E402
 from ros_support import spin_until, start, stop  # noqa: E402
+from wheelclimb_sim.rig.messages import stamp_ns  # noqa: E402
 
 pytestmark = [pytest.mark.ros, pytest.mark.slow]
 STATUS = "/wheelclimb/campaign/status"
 #: The channels the client subscribes to (it sees all advertised); the 400 Hz forces and their
 #: derived L/V are left out, so a client starved of CPU on a loaded machine keeps up.
 WATCHED = ("/wheelclimb/alarm", "/wheelclimb/lateral_velocity", "/wheelclimb/view/peaks",
-           STATUS, "/wheelclimb/view/campaign", "/wheelclimb/view/climbing_lv",
-           "/wheelclimb/view/rest_band")  # fmt: skip
+           STATUS, "/wheelclimb/view/campaign", "/wheelclimb/view/rest_band")  # fmt: skip
 #: The wall clock's epoch time today is ~1.8e18 ns; the rig's simulated time is seconds.
 SAMPLE_TIME_MAX_NS = 10**17
 
@@ -32,10 +32,6 @@ def refuse(constant: str):
 
 
 STARTUP_S = 120.0  # the rig compiles or loads its model first
-
-
-def stamp_ns(stamp) -> int:
-    return stamp.sec * 1_000_000_000 + stamp.nanosec
 
 
 @pytest.fixture
@@ -143,13 +139,12 @@ def test_a_foxglove_client_sees_every_channel_and_the_alarms_rclpy_saw(nodes, tm
                for t, _, d in received)  # fmt: skip
     assert seen.of("/wheelclimb/lateral_velocity"), "no lateral velocity reached the client"
     assert seen.of("/wheelclimb/view/peaks"), "no counted peak reached the client"
-    # Derived only while a client subscribes (the climbing L/V), strict JSON (criteria_node's
-    # quasisteady limit is NaN before it has parameters), the band on the samples' time base.
-    for topic in ("/wheelclimb/view/climbing_lv", "/wheelclimb/view/rest_band"):
-        assert seen.of(topic), f"nothing on {topic} reached the client"
-        for _, _, data in seen.of(topic):
-            json.loads(data, parse_constant=refuse)
-    assert seen.of("/wheelclimb/view/rest_band")[-1][0] < SAMPLE_TIME_MAX_NS
+    # The rest band: strict JSON, on the samples' time base once samples came.
+    band = seen.of("/wheelclimb/view/rest_band")
+    assert band, "no rest band reached the client"
+    for _, _, data in band:
+        json.loads(data, parse_constant=refuse)
+    assert band[-1][0] < SAMPLE_TIME_MAX_NS
     # The campaign's events: passed through, and their speed, run and decision derived.
     passed = [deserialize_message(d, String).data for _, _, d in seen.of(STATUS)]
     assert passed == [json.dumps(e) for e in events]

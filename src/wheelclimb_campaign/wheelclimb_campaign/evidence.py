@@ -13,11 +13,7 @@ import dataclasses
 from dataclasses import dataclass, field
 
 from wheelclimb_diag.peak_counter import AlarmState
-
-
-def stamp_ns(stamp) -> int:
-    """A ``builtin_interfaces/Time`` (``sec``, ``nanosec``) in ns."""
-    return stamp.sec * 1_000_000_000 + stamp.nanosec
+from wheelclimb_sim.rig.messages import stamp_ns
 
 
 @dataclass(frozen=True)
