@@ -152,3 +152,26 @@ def test_a_run_given_up_is_stopped_only_when_the_rig_runs_it():
     assert busy.startswith("rig busy with run c-01-2mps; not stopped")
     assert "nothing stopped" in stop_decision(own, None)
     assert "idle" in stop_decision(own, "")
+
+
+def test_stop_unanswered_exits_1_not_the_2_of_no_service(monkeypatch, capsys):
+    pytest.importorskip("wheelclimb_msgs", reason="needs the built workspace")
+    from wheelclimb_sim.rig_cli import stop as stop_command
+    from wheelclimb_sim.rig_cli.client import NoAnswerError
+
+    class Unanswered:
+        def __enter__(self):
+            return self
+
+        def __exit__(self, *_exc):
+            return None
+
+        def call(self, *_args):
+            raise NoAnswerError("no answer from /wheelclimb/stop_run within 2 s of the request")
+
+    monkeypatch.setattr(stop_command, "RigClient", Unanswered)
+    args = build_parser(rig_cli, "wheelclimb-rig", "test").parse_args(["stop"])
+    assert args.func(args) == 1
+    assert capsys.readouterr().err.strip() == (
+        "wheelclimb-rig stop: error: no answer from /wheelclimb/stop_run within 2 s of the request"
+    )
