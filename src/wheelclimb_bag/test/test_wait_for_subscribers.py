@@ -47,3 +47,9 @@ def test_a_wait_that_timed_out_is_not_reported_all_there():
     timed_out = reached_line({"/a": 1}, expected, 5.0, settled=False)
     assert "all there" not in timed_out
     assert timed_out.endswith("/a 1/1 (not all matched and held in time; playing anyway)")
+
+
+def test_a_wait_ended_by_an_operator_says_which_call_ended_it():
+    # bag_player's ~/play_next or ~/resume during the wait starts playback at once.
+    ended = reached_line({"/a": 0}, {"/a": 1}, 1.2, settled=False, ended_by="~/play_next")
+    assert ended == "bag_player: after 1.2 s, subscribers /a 0/1 (the wait ended by ~/play_next)"

@@ -127,16 +127,23 @@ def waiting_line(expected: dict[str, int], timeout_s: float) -> str:
 
 
 def reached_line(
-    counts: dict[str, int], expected: dict[str, int], waited_s: float, settled: bool
+    counts: dict[str, int],
+    expected: dict[str, int],
+    waited_s: float,
+    settled: bool,
+    ended_by: str | None = None,
 ) -> str:
     """The line said after waiting: subscribers reached per played topic, and whether every
-    expected one came and the matching ``settled`` (matched and held) before the wait ended."""
+    expected one came and the matching ``settled`` (matched and held) before the wait ended,
+    or which service call (``ended_by``) ended it first."""
     reached = ", ".join(
         f"{topic} {n}" + (f"/{expected[topic]}" if expected.get(topic) else "")
         for topic, n in counts.items()
     )
     short = [t for t, n in expected.items() if counts.get(t, 0) < n]
-    if short:
+    if ended_by is not None:
+        verdict = f"the wait ended by {ended_by}"
+    elif short:
         verdict = f"missing on {', '.join(short)}; playing anyway"
     elif not settled:
         verdict = "not all matched and held in time; playing anyway"

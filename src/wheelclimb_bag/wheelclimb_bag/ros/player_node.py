@@ -118,8 +118,8 @@ class BagPlayerNode(Node):
             self.create_timer(1.0 / self.options.clock_hz, self._publish_clock)
         for name, handler in (
             ("pause", self.player.pause),
-            ("resume", self.player.resume),
-            ("toggle_paused", self.player.toggle_paused),
+            ("resume", self._operated("~/resume", self.player.resume)),
+            ("toggle_paused", self._operated("~/toggle_paused", self.player.toggle_paused)),
         ):
             self.create_service(Trigger, f"~/{name}", self._trigger(handler))
         self.create_service(Trigger, "~/play_next", self._on_play_next)
@@ -128,12 +128,26 @@ class BagPlayerNode(Node):
         if progress:
             self.create_timer(0.1, self._print_progress)
         self._thread = threading.Thread(target=self.player.run, name="bag playback", daemon=True)
+        self._started_by: str | None = None  # the service call that started playback, if any
         if start:
             self.start_playback()
 
     def start_playback(self) -> None:
-        """Start the playback thread (its ``delay`` counts from now)."""
-        self._thread.start()
+        """Start the playback thread (its ``delay`` counts from now), once."""
+        if self._thread.ident is None:
+            self._thread.start()
+
+    def _operated(self, service: str, handler):
+        """``handler`` preceded by the start of playback: an operator's resume or play-next
+        during the wait for subscribers means play now (it ends the wait)."""
+
+        def operate(*args):
+            if self._thread.ident is None:
+                self._started_by = service
+                self.start_playback()
+            return handler(*args)
+
+        return operate
 
     def _publish(self, index: int, raw: bytes) -> None:
         self._publishers[index].publish(raw)
@@ -153,7 +167,7 @@ class BagPlayerNode(Node):
         return serve
 
     def _on_play_next(self, _request, response):
-        response.success = self.player.play_next()
+        response.success = self._operated("~/play_next", self.player.play_next)()
         response.message = "" if response.success else "not paused, or no message left"
         return response
 
@@ -201,7 +215,7 @@ class BagPlayerNode(Node):
 
         def step() -> bool:
             executor.spin_once(timeout_sec=0.05)
-            return True
+            return self._started_by is None  # a service call started playback: stop waiting
 
         return wait_matched_and_held(lambda: self.matched(minimum), step, timeout_s)
 
@@ -222,7 +236,9 @@ class BagPlayerNode(Node):
             executor, expected, options.wait_for_subscribers_timeout_s
         )
         waited_s = time.monotonic() - begun
-        reached = reached_line(self.subscriber_counts(), expected, waited_s, settled)
+        reached = reached_line(
+            self.subscriber_counts(), expected, waited_s, settled, self._started_by
+        )
         print(reached, file=sys.stderr, flush=True)
 
     def finished(self) -> bool:
