@@ -174,6 +174,19 @@ def test_a_run_from_the_shell_then_a_stale_period_then_another_in_one_time_base(
         assert alarm.peak_count >= (2 if alarm.state == DerailmentAlarm.MARGINAL else 1), alarm
 
 
+def wait_until_under_way(node, timeout_s: float = 30.0) -> None:
+    """Spin until the rig publishes a run's Imu samples (a loaded machine's CLI start-up and
+    service discovery can take seconds: a fixed pause did not always see the run begin)."""
+    from sensor_msgs.msg import Imu
+
+    samples: list = []
+    subscription = node.create_subscription(Imu, "/wheelclimb/imu", samples.append, 10)
+    try:
+        assert spin_until(node, lambda: bool(samples), timeout_s), "the run never began"
+    finally:
+        node.destroy_subscription(subscription)
+
+
 def test_a_rig_busy_with_another_run_is_left_alone(rig, executable, ros_env):
     """Someone else's run (the campaign's) under way: wheelclimb-rig run neither queues a run
     behind it nor stops it, and says which run holds the rig."""
@@ -183,7 +196,7 @@ def test_a_rig_busy_with_another_run_is_left_alone(rig, executable, ros_env):
     client = node.create_client(StartRun, "/wheelclimb/start_run")
     assert client.wait_for_service(timeout_sec=30.0)
     theirs = client.call_async(StartRun.Request(run_id="campaign-run", duration_s=10.0))
-    spin_until(node, lambda: False, 1.5)  # under way (real time: 10 s, beyond the CLI start-up)
+    wait_until_under_way(node)  # real time: 10 s, beyond the CLI start-up
     result = subprocess.run(
         [executable("wheelclimb_sim", "wheelclimb-rig"), *RUN, "--answer-s", "1"],
         env=ros_env,
@@ -214,7 +227,7 @@ def test_a_rig_killed_during_a_run_is_noticed_within_its_heartbeat_bound(rig, ex
         stderr=subprocess.PIPE,
         text=True,
     )
-    spin_until(node, lambda: False, 3.0)  # the run under way (real time: 30 s to go)
+    wait_until_under_way(node)  # real time: 30 s to go
     assert process.poll() is None, process.communicate()
     rig_process.send_signal(signal.SIGKILL)
     killed_s = time.monotonic()
