@@ -1,7 +1,8 @@
 """Figures of docs/validation.md: the dynamic model against the report's statements.
 
 Usage: python src/wheelclimb_sim/benchmarks/validate_dynamics.py BLOCK [RIG_PARAMS], BLOCK one
-of full, rig, map, ramp, yaw, converged, peaks, sensitivity, processc, all (RIG_PARAMS, a
+of full, rig, map, ramp, yaw, converged, peaks, sensitivity, processc, outcomes, all
+(outcomes takes WORKERS instead of RIG_PARAMS, default 2; RIG_PARAMS, a
 built-in name or YAML path, replaces scale_rig in rig and map). Prints one block per "Must
 show" item of issues 4 and 11 (numbers only; the comparison is in the docs). The default
 contact model is the rigid one (``contact.DEFAULT_CONTACT_MODEL``); every block names the
@@ -478,6 +479,51 @@ def converged_truth() -> None:
     )
 
 
+#: Table 4.2: the report's 112 events per outcome at +3 / 0 / -3 deg (rows outcomes, columns yaw).
+TABLE_4_2 = {"nonderailment": (10, 19, 1), "marginal": (9, 13, 17), "complete": (8, 21, 14)}
+TABLE_4_2_YAWS_DEG = (3, 0, -3)
+
+
+def outcome_definitions(workers: int = 2) -> None:
+    """Issue 18, deliverable 5: the 540-run matrix on every family member (on ``workers``
+    processes), each run classed under every definition of a marginal derailment
+    (dynamics/outcome_definitions.py), per yaw beside Table 4.2's counts."""
+    from wheelclimb_sim.dynamics.outcome_definitions import DEFINITIONS
+    from wheelclimb_sim.identification.ensemble import family_runs
+
+    requests, truth_class = _alarm_matrix()
+    yaws = [round(math.degrees(r.yaw_angle_of_attack_rad)) for _, r in requests]
+    family, wall = family_runs([r for _, r in requests], workers=workers)
+    simulated = sum(run.simulated_s for runs in family.values() for run in runs)
+    print(f"{len(family)} members x {len(requests)} runs on {workers} worker processes: wall "
+          f"{wall:.1f} s, {simulated / wall:.1f} run-s per wall s")  # fmt: skip
+    print("nonderailment / marginal / complete (+ undecided) per yaw +3 / 0 / -3 deg and all")
+    report = [
+        "/".join(str(TABLE_4_2[c][k]) for c in TABLE_4_2) for k in range(len(TABLE_4_2_YAWS_DEG))
+    ]
+    total = "/".join(str(sum(v)) for v in TABLE_4_2.values())
+    print(f"  {'Table 4.2 (112 events)':34s} " + "  ".join(f"{c:>11s}" for c in report)
+          + f"  {total:>11s}")  # fmt: skip
+    for name, runs in family.items():
+        fractions = np.array([run.climbed_fraction for run in runs])
+        flange = np.array([run.classes[0] != "no_flange_contact" for run in runs])
+        low, mid, high = np.percentile(fractions[flange], (25, 50, 75))
+        print(f"  {name}: climbed fraction of the flange height in flange contact: median "
+              f"{mid:.2f}, quartiles {low:.2f}-{high:.2f}; tread lifted in "
+              f"{sum(run.tread_lifted for run in runs)} runs")  # fmt: skip
+        for d, definition in enumerate(DEFINITIONS):
+            cells = []
+            for yaw in (*TABLE_4_2_YAWS_DEG, None):
+                tally = Counter(
+                    truth_class.get(run.classes[d], run.classes[d])
+                    for run, y in zip(runs, yaws, strict=True)
+                    if yaw is None or y == yaw
+                )
+                cell = "/".join(str(tally[c]) for c in TABLE_4_2)
+                cells.append(cell + (f"+{tally['undecided']}" if tally["undecided"] else ""))
+            print(f"    {definition:32s} " + "  ".join(f"{c:>11s}" for c in cells))
+
+
 def velocity_peaks(speed_mps: np.ndarray, end_at_return: bool) -> int | None:
     """Peaks of the lateral velocity toward the climbing rail (docs/validation.md, "The double
     peak"): local maxima above 25 % of the run's largest speed, two counted apart only when the
@@ -638,6 +684,7 @@ if __name__ == "__main__":
         ("map", lambda: outcome_map(rig_params)), ("ramp", slow_ramp), ("yaw", yaw_ramp),
         ("converged", converged_truth), ("peaks", double_peak), ("sensitivity", sensitivity),
         ("processc", process_c),
+        ("outcomes", lambda: outcome_definitions(int(sys.argv[2]) if len(sys.argv) > 2 else 2)),
     )  # fmt: skip
     for key, job in jobs:
         if which in (key, "all"):
