@@ -8,17 +8,23 @@ Prints, from ONE run of this script, for the elastic contact model beside the ri
   rtol/atol, with the max lateral displacements;
 - an ensemble of N full-scale scenarios (default 400; step amplitudes spread over the outcomes)
   through simulate_ensemble(): run-seconds per wall second, beside N sequential simulate() calls
-  extrapolated from the first 50.
+  extrapolated from the first 50;
+- the family's rig matrix (validate_alarm.py's 540 runs, every K-th for a shorter bench): one
+  member (nominal_elastic) and the family (identification/family.py), each on one core (one
+  process, one numba thread), on this process's numba threads (prange) and on worker processes
+  (identification/ensemble.py), in run-seconds per wall second.
 
-Usage: python src/wheelclimb_sim/benchmarks/bench_simulate.py [N_ENSEMBLE]
+Usage: python src/wheelclimb_sim/benchmarks/bench_simulate.py [N_ENSEMBLE] [--matrix-every K]
+[--workers W] [--only-matrix]
 Compilation happens in a warm-up before any timing (numba caches it on disk).
 """
 
 from __future__ import annotations
 
+import argparse
 import dataclasses
+import os
 import statistics
-import sys
 import time
 
 import numpy as np
@@ -137,6 +143,39 @@ def ensembles(n_ensemble: int) -> None:
         print(f"    outcomes: {outcomes}")
 
 
+def family_matrices(every: int, workers: int) -> None:
+    from wheelclimb_diag.study.matrix import GRIDS, all_runs
+    from wheelclimb_sim.identification.ensemble import family_runs
+    from wheelclimb_sim.identification.family import FAMILY
+
+    requests = [r for _, r in all_runs(GRIDS["default"])][::every]
+    member = tuple(m for m in FAMILY if m.name == "nominal_elastic")
+    threads = sim.numba.get_num_threads()
+    print(f"rig matrix: every {every}th of the 540 runs ({len(requests)}), load average "
+          f"{' '.join(f'{x:.2f}' for x in os.getloadavg())}; worker processes include their "
+          f"start and table loading")  # fmt: skip
+    print(f"  {'':44}{'wall s':>9}{'run-s/wall-s':>14}")
+    family_runs(requests[:2], FAMILY, workers=0)  # warm-up: compile / load caches, build tables
+    for label, members in (("one member (nominal_elastic)", member), ("family", FAMILY)):
+        cases = (("one core", 0, 1), (f"{threads} numba threads", 0, threads),
+                 (f"{workers} processes", workers, 1))  # fmt: skip
+        for how, n_workers, n_threads in cases:
+            sim.numba.set_num_threads(n_threads)
+            runs, wall = family_runs(requests, members, workers=n_workers)
+            simulated = sum(run.simulated_s for member_runs in runs.values() for run in member_runs)
+            print(f"  {label + ', ' + how:44}{wall:9.2f}{simulated / wall:14.1f}")
+        sim.numba.set_num_threads(threads)
+    print(f"  load average after: {' '.join(f'{x:.2f}' for x in os.getloadavg())}")
+
+
 if __name__ == "__main__":
-    one_runs()
-    ensembles(int(sys.argv[1]) if len(sys.argv) > 1 else 400)
+    parser = argparse.ArgumentParser()
+    parser.add_argument("n_ensemble", nargs="?", type=int, default=400)
+    parser.add_argument("--matrix-every", type=int, default=5, help="every K-th matrix run")
+    parser.add_argument("--workers", type=int, default=2, help="worker processes")
+    parser.add_argument("--only-matrix", action="store_true", help="the family matrices only")
+    args = parser.parse_args()
+    if not args.only_matrix:
+        one_runs()
+        ensembles(args.n_ensemble)
+    family_matrices(args.matrix_every, args.workers)

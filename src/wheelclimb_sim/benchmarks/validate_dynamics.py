@@ -24,6 +24,7 @@ from wheelclimb_sim.dynamics.simulate import Scenario, simulate, simulate_ensemb
 from wheelclimb_sim.identification.measure import held_step_run, rig_rows
 from wheelclimb_sim.parameters import load_parameters
 from wheelclimb_sim.rig.measurement_chain import PHASE_ONE, PHASE_TWO, chain_from_parameters
+from wheelclimb_sim.rig.runs import scenario_for
 from wheelclimb_sim.rig.summary import flange_contact_pause_s, pulse_duration_s, summarize
 
 from wheelclimb_sim import quasisteady
@@ -373,8 +374,6 @@ def _alarm_matrix():
 
 def _matrix_runs(params, requests, **numerics):
     """The matrix's runs on the elastic contact model (the blocks of its section)."""
-    from wheelclimb_sim.rig.runs import scenario_for
-
     numerics = {"contact_model": "elastic", **numerics}
     scenarios = [dataclasses.replace(scenario_for(r, params), **numerics) for _, r in requests]
     return simulate_ensemble(scenarios, params)
@@ -489,9 +488,23 @@ def outcome_definitions(workers: int = 2) -> None:
     processes), each run classed under every definition of a marginal derailment
     (dynamics/outcome_definitions.py), per yaw beside Table 4.2's counts."""
     from wheelclimb_sim.dynamics.outcome_definitions import DEFINITIONS
-    from wheelclimb_sim.identification.ensemble import family_runs
+    from wheelclimb_sim.dynamics.simulate import _model, geometry_step_m
+    from wheelclimb_sim.identification.ensemble import family_runs, flange_radii_m
 
     requests, truth_class = _alarm_matrix()
+    params = load_parameters("scale_rig")
+    step_m = geometry_step_m(scenario_for(requests[0][1], params), params)
+    geometry = _model(params, step_m).geometry
+    r_touch, r_tip = flange_radii_m(geometry, 1)
+    r_stop = float(geometry.evaluate(-params.stop_lateral_displacement_m).rolling_radius_m[1])
+    print(f"scale_rig's right wheel: flange touch at |y| "
+          f"{1e3 * -geometry.flange_contact_y_m[1]:.3f} mm, from the tread (radius "
+          f"{1e3 * geometry.evaluate(0.0).rolling_radius_m[1]:.2f} mm centred) to "
+          f"the flange's {1e3 * r_touch:.2f} mm, tip at |y| "
+          f"{1e3 * -geometry.flange_tip_y_m[1]:.2f} mm (radius {1e3 * r_tip:.2f} mm): flange "
+          f"height above the touch {1e3 * (r_tip - r_touch):.2f} mm; the rig's stop "
+          f"{1e3 * params.stop_lateral_displacement_m:g} mm is "
+          f"{(r_stop - r_touch) / (r_tip - r_touch):.2f} of it")  # fmt: skip
     yaws = [round(math.degrees(r.yaw_angle_of_attack_rad)) for _, r in requests]
     family, wall = family_runs([r for _, r in requests], workers=workers)
     simulated = sum(run.simulated_s for runs in family.values() for run in runs)

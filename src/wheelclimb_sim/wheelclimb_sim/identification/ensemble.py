@@ -3,12 +3,14 @@
 A job is one member's chunk of run requests; a worker process runs its jobs on one numba thread
 (``simulate_ensemble``'s prange would otherwise start a thread per core in every worker) and
 keeps its contact tables from the table cache between jobs (``simulate``'s model cache).
+Workers are spawned, not forked: a fork of a process whose numba threads already ran is unsafe.
 """
 
 from __future__ import annotations
 
 import dataclasses
 import itertools
+import multiprocessing
 import time
 from concurrent.futures import ProcessPoolExecutor
 from typing import NamedTuple
@@ -16,6 +18,7 @@ from typing import NamedTuple
 import numba
 import numpy as np
 
+from wheelclimb_sim.dynamics import elastic_equations
 from wheelclimb_sim.dynamics import equations_of_motion as eom
 from wheelclimb_sim.dynamics import outcome_definitions as od
 from wheelclimb_sim.dynamics.simulate import RunResult, _model, geometry_step_m, simulate_ensemble
@@ -35,6 +38,17 @@ class RunClasses(NamedTuple):
     simulated_s: float
 
 
+def flange_radii_m(geometry, side: int) -> tuple[float, float]:
+    """(first flange touch, flange tip) rolling radii of one wheel (side 0 left, 1 right) on a
+    contact geometry table: the table spreads the tread-to-flange jump over one cell, so the
+    flange's first radius is read one cell past the flange-contact displacement."""
+    outward = 1.0 if side == 0 else -1.0
+    grid = geometry.y_grid_m
+    touch = geometry.flange_contact_y_m[side] + outward * (grid[1] - grid[0])
+    r_touch = float(geometry.evaluate(touch).rolling_radius_m[side])
+    return r_touch, float(geometry.evaluate(geometry.flange_tip_y_m[side]).rolling_radius_m[side])
+
+
 def read_run(run: RunResult, geometry) -> RunClasses:
     """Climbed fraction, tread lift and the classes of one run (the climbing wheel's)."""
     outcome = run.outcome.outcome
@@ -43,13 +57,11 @@ def read_run(run: RunResult, geometry) -> RunClasses:
     if side is not None:
         grid = geometry.y_grid_m
         relative_y = run.state[:, eom.S_Y] - run.outputs["track_lateral_m"]
+        if run.scenario.contact_model == "elastic":  # the tread's own rail and series spring
+            relative_y = (relative_y - run.state[:, elastic_equations.S_YR0 + 2 * side]
+                          + run.state[:, elastic_equations.S_U0 + 2 * side])  # fmt: skip
         radius = geometry.evaluate(np.clip(relative_y, grid[0], grid[-1])).rolling_radius_m
-        # The table spreads the tread-to-flange jump over one cell: the flange's first radius
-        # is one cell past the flange-contact displacement.
-        outward = 1.0 if side == 0 else -1.0
-        touch = geometry.flange_contact_y_m[side] + outward * (grid[1] - grid[0])
-        r_touch = float(geometry.evaluate(touch).rolling_radius_m[side])
-        r_tip = float(geometry.evaluate(geometry.flange_tip_y_m[side]).rolling_radius_m[side])
+        r_touch, r_tip = flange_radii_m(geometry, side)
         fraction = od.climb_fraction(radius[:, side], r_touch, r_tip)
         name = ("left", "right")[side]
         tread = run.outputs.get(f"normal_force_{name}_tread_n")
@@ -104,7 +116,8 @@ def family_runs(
         return out, time.perf_counter() - start
     bounds = np.linspace(0, len(requests), chunks_per_member + 1).astype(int)
     chunks = [requests[a:b] for a, b in itertools.pairwise(bounds) if b > a]
-    with ProcessPoolExecutor(max_workers=workers, initializer=_one_thread) as pool:
+    context = multiprocessing.get_context("spawn")
+    with ProcessPoolExecutor(workers, mp_context=context, initializer=_one_thread) as pool:
         futures = {m.name: [pool.submit(_job, m.name, chunk) for chunk in chunks] for m in members}
         out = {name: [run for f in jobs for run in f.result()] for name, jobs in futures.items()}
     return out, time.perf_counter() - start
