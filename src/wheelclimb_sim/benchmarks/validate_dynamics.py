@@ -2,7 +2,7 @@
 
 Usage: python src/wheelclimb_sim/benchmarks/validate_dynamics.py BLOCK [RIG_PARAMS], BLOCK one
 of full, rig, map, ramp, yaw, converged, peaks, sensitivity, processc, outcomes, all
-(outcomes takes WORKERS instead of RIG_PARAMS, default 2; RIG_PARAMS, a
+(outcomes takes WORKERS instead of RIG_PARAMS, default 0: this process; RIG_PARAMS, a
 built-in name or YAML path, replaces scale_rig in rig and map). Prints one block per "Must
 show" item of issues 4 and 11 (numbers only; the comparison is in the docs). The default
 contact model is the rigid one (``contact.DEFAULT_CONTACT_MODEL``); every block names the
@@ -17,6 +17,7 @@ import math
 import sys
 from collections import Counter
 
+import numba
 import numpy as np
 from wheelclimb_sim.dynamics.elastic_limit import elastic_limit, ramp_departure_index
 from wheelclimb_sim.dynamics.excitation import misalignment_bump, process_b_test, ramp, step
@@ -483,7 +484,7 @@ TABLE_4_2 = {"nonderailment": (10, 19, 1), "marginal": (9, 13, 17), "complete": 
 TABLE_4_2_YAWS_DEG = (3, 0, -3)
 
 
-def outcome_definitions(workers: int = 2) -> None:
+def outcome_definitions(workers: int = 0) -> None:
     """Issue 18, deliverable 5: the 540-run matrix on every family member (on ``workers``
     processes), each run classed under every definition of a marginal derailment
     (dynamics/outcome_definitions.py), per yaw beside Table 4.2's counts."""
@@ -508,7 +509,8 @@ def outcome_definitions(workers: int = 2) -> None:
     yaws = [round(math.degrees(r.yaw_angle_of_attack_rad)) for _, r in requests]
     family, wall = family_runs([r for _, r in requests], workers=workers)
     simulated = sum(run.simulated_s for runs in family.values() for run in runs)
-    print(f"{len(family)} members x {len(requests)} runs on {workers} worker processes: wall "
+    print(f"{len(family)} members x {len(requests)} runs on {workers} worker processes (0: this "
+          f"process, {numba.get_num_threads()} numba threads): wall "
           f"{wall:.1f} s, {simulated / wall:.1f} run-s per wall s")  # fmt: skip
     print("nonderailment / marginal / complete (+ undecided) per yaw +3 / 0 / -3 deg and all")
     report = [
@@ -521,9 +523,13 @@ def outcome_definitions(workers: int = 2) -> None:
         fractions = np.array([run.climbed_fraction for run in runs])
         flange = np.array([run.classes[0] != "no_flange_contact" for run in runs])
         low, mid, high = np.percentile(fractions[flange], (25, 50, 75))
+        kept = np.array([run.classes[0] in ("nonderailment", "marginal") for run in runs])
+        today = np.array([run.classes[0] == "marginal" for run in runs])
         print(f"  {name}: climbed fraction of the flange height in flange contact: median "
               f"{mid:.2f}, quartiles {low:.2f}-{high:.2f}; tread lifted in "
-              f"{sum(run.tread_lifted for run in runs)} runs")  # fmt: skip
+              f"{sum(run.tread_lifted for run in runs)} runs; largest climb not derailing "
+              f"{fractions[kept].max(initial=0.0):.2f}; today's marginal runs climbing >= 1/3: "
+              f"{np.count_nonzero(fractions[today] >= 1 / 3)} of {today.sum()}")  # fmt: skip
         for d, definition in enumerate(DEFINITIONS):
             cells = []
             for yaw in (*TABLE_4_2_YAWS_DEG, None):
@@ -697,7 +703,7 @@ if __name__ == "__main__":
         ("map", lambda: outcome_map(rig_params)), ("ramp", slow_ramp), ("yaw", yaw_ramp),
         ("converged", converged_truth), ("peaks", double_peak), ("sensitivity", sensitivity),
         ("processc", process_c),
-        ("outcomes", lambda: outcome_definitions(int(sys.argv[2]) if len(sys.argv) > 2 else 2)),
+        ("outcomes", lambda: outcome_definitions(int(sys.argv[2]) if len(sys.argv) > 2 else 0)),
     )  # fmt: skip
     for key, job in jobs:
         if which in (key, "all"):
