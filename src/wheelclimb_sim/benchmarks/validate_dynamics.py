@@ -1,7 +1,8 @@
 """Figures of docs/validation.md: the dynamic model against the report's statements.
 
 Usage: python src/wheelclimb_sim/benchmarks/validate_dynamics.py BLOCK [RIG_PARAMS], BLOCK one
-of full, rig, map, ramp, yaw, converged, peaks, sensitivity, processc, all (RIG_PARAMS, a
+of full, rig, map, ramp, yaw, converged, peaks, sensitivity, processc, outcomes, all
+(outcomes takes WORKERS instead of RIG_PARAMS, default 0: this process; RIG_PARAMS, a
 built-in name or YAML path, replaces scale_rig in rig and map). Prints one block per "Must
 show" item of issues 4 and 11 (numbers only; the comparison is in the docs). The default
 contact model is the rigid one (``contact.DEFAULT_CONTACT_MODEL``); every block names the
@@ -16,6 +17,7 @@ import math
 import sys
 from collections import Counter
 
+import numba
 import numpy as np
 from wheelclimb_sim.dynamics.elastic_limit import elastic_limit, ramp_departure_index
 from wheelclimb_sim.dynamics.excitation import misalignment_bump, process_b_test, ramp, step
@@ -23,6 +25,7 @@ from wheelclimb_sim.dynamics.simulate import Scenario, simulate, simulate_ensemb
 from wheelclimb_sim.identification.measure import held_step_run, rig_rows
 from wheelclimb_sim.parameters import load_parameters
 from wheelclimb_sim.rig.measurement_chain import PHASE_ONE, PHASE_TWO, chain_from_parameters
+from wheelclimb_sim.rig.runs import scenario_for
 from wheelclimb_sim.rig.summary import flange_contact_pause_s, pulse_duration_s, summarize
 
 from wheelclimb_sim import quasisteady
@@ -372,8 +375,6 @@ def _alarm_matrix():
 
 def _matrix_runs(params, requests, **numerics):
     """The matrix's runs on the elastic contact model (the blocks of its section)."""
-    from wheelclimb_sim.rig.runs import scenario_for
-
     numerics = {"contact_model": "elastic", **numerics}
     scenarios = [dataclasses.replace(scenario_for(r, params), **numerics) for _, r in requests]
     return simulate_ensemble(scenarios, params)
@@ -476,6 +477,70 @@ def converged_truth() -> None:
     print(
         f"    {agree} of the {len(changed)} class changes keep the half-step class at quarter steps"
     )
+
+
+#: Table 4.2: the report's 112 events per outcome at +3 / 0 / -3 deg (rows outcomes, columns yaw).
+TABLE_4_2 = {"nonderailment": (10, 19, 1), "marginal": (9, 13, 17), "complete": (8, 21, 14)}
+TABLE_4_2_YAWS_DEG = (3, 0, -3)
+
+
+def outcome_definitions(workers: int = 0) -> None:
+    """Issue 18, deliverable 5: the 540-run matrix on every family member (on ``workers``
+    processes), each run classed under every definition of a marginal derailment
+    (dynamics/outcome_definitions.py), per yaw beside Table 4.2's counts."""
+    from wheelclimb_sim.dynamics.outcome_definitions import DEFINITIONS
+    from wheelclimb_sim.dynamics.simulate import _model, geometry_step_m
+    from wheelclimb_sim.identification.ensemble import family_runs, flange_radii_m
+
+    requests, truth_class = _alarm_matrix()
+    params = load_parameters("scale_rig")
+    step_m = geometry_step_m(scenario_for(requests[0][1], params), params)
+    geometry = _model(params, step_m).geometry
+    r_touch, r_tip = flange_radii_m(geometry, 1)
+    r_stop = float(geometry.evaluate(-params.stop_lateral_displacement_m).rolling_radius_m[1])
+    print(f"scale_rig's right wheel: flange touch at |y| "
+          f"{1e3 * -geometry.flange_contact_y_m[1]:.3f} mm, from the tread (radius "
+          f"{1e3 * geometry.evaluate(0.0).rolling_radius_m[1]:.2f} mm centred) to "
+          f"the flange's {1e3 * r_touch:.2f} mm, tip at |y| "
+          f"{1e3 * -geometry.flange_tip_y_m[1]:.2f} mm (radius {1e3 * r_tip:.2f} mm): flange "
+          f"height above the touch {1e3 * (r_tip - r_touch):.2f} mm; the rig's stop "
+          f"{1e3 * params.stop_lateral_displacement_m:g} mm is "
+          f"{(r_stop - r_touch) / (r_tip - r_touch):.2f} of it")  # fmt: skip
+    yaws = [round(math.degrees(r.yaw_angle_of_attack_rad)) for _, r in requests]
+    family, wall = family_runs([r for _, r in requests], workers=workers)
+    simulated = sum(run.simulated_s for runs in family.values() for run in runs)
+    print(f"{len(family)} members x {len(requests)} runs on {workers} worker processes (0: this "
+          f"process, {numba.get_num_threads()} numba threads): wall "
+          f"{wall:.1f} s, {simulated / wall:.1f} run-s per wall s")  # fmt: skip
+    print("nonderailment / marginal / complete (+ undecided) per yaw +3 / 0 / -3 deg and all")
+    report = [
+        "/".join(str(TABLE_4_2[c][k]) for c in TABLE_4_2) for k in range(len(TABLE_4_2_YAWS_DEG))
+    ]
+    total = "/".join(str(sum(v)) for v in TABLE_4_2.values())
+    print(f"  {'Table 4.2 (112 events)':34s} " + "  ".join(f"{c:>11s}" for c in report)
+          + f"  {total:>11s}")  # fmt: skip
+    for name, runs in family.items():
+        fractions = np.array([run.climbed_fraction for run in runs])
+        flange = np.array([run.classes[0] != "no_flange_contact" for run in runs])
+        low, mid, high = np.percentile(fractions[flange], (25, 50, 75))
+        kept = np.array([run.classes[0] in ("nonderailment", "marginal") for run in runs])
+        today = np.array([run.classes[0] == "marginal" for run in runs])
+        print(f"  {name}: climbed fraction of the flange height in flange contact: median "
+              f"{mid:.2f}, quartiles {low:.2f}-{high:.2f}; tread lifted in "
+              f"{sum(run.tread_lifted for run in runs)} runs; largest climb not derailing "
+              f"{fractions[kept].max(initial=0.0):.2f}; today's marginal runs climbing >= 1/3: "
+              f"{np.count_nonzero(fractions[today] >= 1 / 3)} of {today.sum()}")  # fmt: skip
+        for d, definition in enumerate(DEFINITIONS):
+            cells = []
+            for yaw in (*TABLE_4_2_YAWS_DEG, None):
+                tally = Counter(
+                    truth_class.get(run.classes[d], run.classes[d])
+                    for run, y in zip(runs, yaws, strict=True)
+                    if yaw is None or y == yaw
+                )
+                cell = "/".join(str(tally[c]) for c in TABLE_4_2)
+                cells.append(cell + (f"+{tally['undecided']}" if tally["undecided"] else ""))
+            print(f"    {definition:32s} " + "  ".join(f"{c:>11s}" for c in cells))
 
 
 def velocity_peaks(speed_mps: np.ndarray, end_at_return: bool) -> int | None:
@@ -638,6 +703,7 @@ if __name__ == "__main__":
         ("map", lambda: outcome_map(rig_params)), ("ramp", slow_ramp), ("yaw", yaw_ramp),
         ("converged", converged_truth), ("peaks", double_peak), ("sensitivity", sensitivity),
         ("processc", process_c),
+        ("outcomes", lambda: outcome_definitions(int(sys.argv[2]) if len(sys.argv) > 2 else 0)),
     )  # fmt: skip
     for key, job in jobs:
         if which in (key, "all"):
