@@ -23,6 +23,7 @@ pytest.importorskip("rclpy", reason="system tests need the built workspace (make
 
 import two_hosts
 from ros_support import ctrl_c
+from rtps_sniffer import RtpsSniffer, up_interfaces
 from two_hosts import QUIET, events, finish, in_a_run, link_down, start_campaign
 
 pytestmark = [
@@ -45,10 +46,12 @@ def pair(ros_env):
     """The two namespaces, removed at the end (also when a test fails), and the host's
     interfaces' packet counters from before they were made."""
     before = two_hosts.host_tx_packets()
+    sniffer = RtpsSniffer(up_interfaces()).start()  # the host's own, but loopback
     hosts = two_hosts.HostPair(ros_env)
     try:
-        yield hosts, before
+        yield hosts, (before, sniffer)
     finally:
+        sniffer.stop()
         hosts.remove()
 
 
@@ -200,8 +203,11 @@ def test_no_packet_left_the_namespaces(pair):
     pair, and the host's interfaces (but loopback) sent next to nothing while the module ran:
     nothing at all when no other process on the machine talks; others (a package download)
     may send some, but a leak of the train's 400 Hz streams would be of the link's order."""
-    hosts, before = pair
+    hosts, (before, sniffer) = pair
     assert not hosts.in_host_namespace(), "a process ran in the host's network namespace"
     link = hosts.veth_tx_packets()
     sent = {name: n - before.get(name, 0) for name, n in two_hosts.host_tx_packets().items()}
     assert sum(sent.values()) * 100 <= link, (sent, link)
+    # Not one DDS packet on the host's interfaces, sent or received (rtps_sniffer.py).
+    assert not sniffer.errors, sniffer.errors  # each interface was read to the end
+    assert sum(sniffer.counts.values()) == 0, (dict(sniffer.counts), dict(sniffer.frames))
