@@ -179,9 +179,12 @@ class LongRunning:
             time.sleep(0.02)
 
     def _quiet(self, quiet_s: float = 2.0) -> None:
-        """After a failed play: wait until the listener has heard nothing for ``quiet_s``, so
+        """After a failed play: wait until the listener has heard no alarm for ``quiet_s``, so
         what is left of that play is not taken for the next one's."""
-        while self.heard.lines and time.monotonic() - self.heard.lines[-1][0] < quiet_s:
+        while True:
+            alarms = [t for t, line in self.heard.lines if line.startswith('{"alarm"')]
+            if not alarms or time.monotonic() - alarms[-1] >= quiet_s:
+                return
             time.sleep(0.1)
 
     def output(self) -> str:

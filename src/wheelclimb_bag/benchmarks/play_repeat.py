@@ -53,6 +53,8 @@ def main() -> int:
             for attempt in range(args.tries):
                 for bag, rate in cases:
                     why = setup.play(bag, rate)
+                    print(f"try {attempt + 1} {bag.name} rate {rate:g}: "
+                          f"{'ok' if why is None else 'FAILED'}", flush=True)  # fmt: skip
                     if why is not None:
                         failures[bag, rate].append(why)
                         print(f"try {attempt + 1} {bag.name} rate {rate:g}: {why}", flush=True)
