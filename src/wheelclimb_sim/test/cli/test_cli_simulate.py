@@ -150,11 +150,13 @@ def test_full_scale_step_on_the_truck(capsys: pytest.CaptureFixture[str]) -> Non
 
 @pytest.mark.slow
 def test_json_names_the_contact_model_and_its_numerics(capsys: pytest.CaptureFixture[str]) -> None:
-    # Item 9 of issue 11: a run's convergence can be checked from the command line.
+    # Item 9 of issue 11: a run's convergence can be checked from the command line. A coarser
+    # table (scale 2) is as good a check of the echo as a finer one and builds in a quarter of
+    # the time; the limit is not what this asks (--no-quasisteady).
     elastic = [*RIG_RUN, "--contact-model", "elastic", "--rtol", "1e-7", "--json"]
-    summary = _json(capsys, [*elastic, "--contact-step-scale", "0.5"])
+    summary = _json(capsys, [*elastic, "--contact-step-scale", "2", "--no-quasisteady"])
     assert (summary["contact_model"], summary["rtol"], summary["contact_step_scale"]) == (
-        "elastic", 1e-7, 0.5,
+        "elastic", 1e-7, 2.0,
     )  # fmt: skip
     default = _json(capsys, [*RIG_RUN, "--json"])
     assert default["contact_model"] == DEFAULT_CONTACT_MODEL == "rigid"
