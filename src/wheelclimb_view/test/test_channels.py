@@ -90,6 +90,8 @@ def test_every_channel_is_on_the_samples_time_base_the_clock_only_before_any():
     clocked = Bridged("/b", "diagnostic_msgs/msg/DiagnosticArray", CLOCK)
     clock = FakeClock()
     times = TimeBase(clock)
+    # Stamped 0 before any sample (the diagnostics node's first STALE): 0, not the clock.
+    assert times.log_time(stamped, alarm_cdr(0, 0)) == (0, None)
     assert times.log_time(clocked, b"") == (99, None)  # before any sample: the clock
     assert times.log_time(stamped, alarm_cdr(3, 7)) == (3 * NS + 7, None)
     assert times.log_time(stamped, alarm_cdr(2, 0)) == (2 * NS, None)  # late: its own stamp

@@ -116,7 +116,8 @@ class TimeBase:
     def log_time(self, channel: Bridged, cdr: bytes | memoryview) -> tuple[int, str | None]:
         """The log time of one message [ns] and, the first time a HEADER channel's bytes hold no
         readable stamp (an encapsulation other than plain CDR or XCDR2, too short), the warning
-        to give once: such a message and an unstamped one (stamp 0) take :meth:`latest`."""
+        to give once: such a message takes :meth:`latest`, and one stamped 0 (unstamped, or a
+        node's STALE before any sample) the latest sample stamp, or 0 before any."""
         if channel.log_time == CLOCK:
             return self.latest(), None
         try:
@@ -127,7 +128,7 @@ class TimeBase:
                 self._warned.add(channel.topic)
                 warning = f"{channel.topic}: {error}; logged at the latest sample stamp"
             return self.latest(), warning
-        if not stamp:
-            return self.latest(), None
+        if not stamp:  # unstamped, or stamped at the samples' origin: never the node's clock
+            return (self.latest_ns or 0), None
         self.latest_ns = stamp if self.latest_ns is None else max(self.latest_ns, stamp)
         return stamp, None
